@@ -1,0 +1,136 @@
+// LoopStatistics, realtime policy, PeriodicLoop: semantics and allocation-freedom (no timing
+// assertions: timing is measured by the benchmarks).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "alloc_counter.hpp"
+#include "phaselead/loop_statistics.hpp"
+#include "phaselead/periodic_loop.hpp"
+#include "phaselead/realtime_policy.hpp"
+
+using namespace phaselead;
+
+TEST(DurationHistogram, QuantilesMinMaxMean) {
+  DurationHistogram<100, 1000> h;
+  for (int i = 0; i < 1000; ++i) h.record(i < 990 ? 5'500 : 50'500);  // 99 % at 5.5 µs
+  EXPECT_EQ(h.count(), 1000u);
+  EXPECT_EQ(h.min_ns(), 5'500);
+  EXPECT_EQ(h.max_ns(), 50'500);
+  EXPECT_EQ(h.quantile_ns(0.5), 6'000);   // upper edge of the 5 µs bin
+  EXPECT_EQ(h.quantile_ns(0.99), 6'000);
+  EXPECT_EQ(h.quantile_ns(0.999), 50'500);  // capped at the exact max
+  EXPECT_NEAR(h.mean_ns(), 0.99 * 5'500 + 0.01 * 50'500, 1e-9);
+  h.record(10'000'000);  // beyond range: overflow, max exact
+  EXPECT_EQ(h.overflow_count(), 1u);
+  EXPECT_EQ(h.max_ns(), 10'000'000);
+  EXPECT_EQ(h.quantile_ns(1.0), 10'000'000);
+  h.record(-3);  // clamped
+  EXPECT_EQ(h.min_ns(), 0);
+}
+
+TEST(LoopStatistics, MissRuns) {
+  auto s = std::make_unique<LoopStatistics>(1'000'000);
+  const bool pattern[] = {false, true, true, false, true, true, true, false};
+  for (bool m : pattern) s->record_deadline(m, m ? 1 : 0);
+  EXPECT_EQ(s->cycles(), 8u);
+  EXPECT_EQ(s->deadline_misses(), 5u);
+  EXPECT_EQ(s->missed_periods(), 5u);
+  EXPECT_EQ(s->longest_miss_run(), 3u);
+  PHASELEAD_EXPECT_NO_ALLOC({
+    s->record_wakeup(1234);
+    s->record_compute(99);
+    s->record_deadline(false, 0);
+    (void)s->summary();
+  });
+}
+
+TEST(RealtimePolicy, Parse) {
+  EXPECT_EQ(parse_realtime_policy("require"), RealtimePolicy::require);
+  EXPECT_EQ(parse_realtime_policy("best-effort"), RealtimePolicy::best_effort);
+  EXPECT_EQ(parse_realtime_policy("off"), RealtimePolicy::off);
+  EXPECT_FALSE(parse_realtime_policy("maybe").has_value());
+}
+
+TEST(RealtimePolicy, OffDoesNothingAndIsOk) {
+  RealtimeParams p;
+  p.policy = RealtimePolicy::off;
+  const auto rep = apply_realtime_policy(p);
+  EXPECT_TRUE(rep.ok);
+  EXPECT_FALSE(rep.fully_realtime);
+}
+
+TEST(RealtimePolicy, BadPriorityFailsWithReason) {
+  const auto st = set_fifo_priority(1000);
+  EXPECT_FALSE(st.ok);
+  EXPECT_NE(st.message.find("outside"), std::string::npos) << st.message;
+}
+
+// In a thread of its own (so the test runner keeps its scheduling): best-effort never fails,
+// require fails exactly when some step failed, and every step carries a reason.
+TEST(RealtimePolicy, BestEffortContinuesRequireReports) {
+  std::thread t([] {
+    RealtimeParams p;
+    p.policy = RealtimePolicy::best_effort;
+    p.lock_memory = false;  // keep the test process's memory behaviour unchanged
+    p.priority = 10;
+    p.cpu = 0;
+    const auto rep = apply_realtime_policy(p);
+    EXPECT_TRUE(rep.ok) << rep.summary();
+    for (const auto& s : rep.steps) EXPECT_FALSE(s.message.empty()) << s.name;
+    p.policy = RealtimePolicy::require;
+    p.cpu = 100000;  // invalid: require must fail and say why
+    const auto rep2 = apply_realtime_policy(p);
+    EXPECT_FALSE(rep2.ok) << rep2.summary();
+    EXPECT_NE(rep2.summary().find("invalid cpu"), std::string::npos) << rep2.summary();
+  });
+  t.join();
+}
+
+TEST(PeriodicLoop, TickIndicesAndStop) {
+  auto stats = std::make_unique<LoopStatistics>(200'000);
+  std::atomic<bool> stop{false};
+  PeriodicLoop loop({.period_ns = 200'000, .start_ns = 0, .max_ticks = 50});
+  std::uint64_t calls = 0, last_index = 0;
+  bool monotone = true;
+  loop.run([&](const TickInfo& t) noexcept {
+    if (calls > 0 && t.index <= last_index) monotone = false;
+    last_index = t.index;
+    ++calls;
+  }, stop, *stats);
+  EXPECT_TRUE(monotone);
+  EXPECT_EQ(calls, stats->cycles());
+  EXPECT_EQ(stats->latency().count(), calls);
+  // Every tick index below max_ticks was either executed or counted as skipped.
+  EXPECT_EQ(calls + stats->missed_periods(), 50u);
+}
+
+TEST(PeriodicLoop, OverrunSkipsAndCounts) {
+  auto stats = std::make_unique<LoopStatistics>(100'000);
+  std::atomic<bool> stop{false};
+  PeriodicLoop loop({.period_ns = 100'000, .start_ns = 0, .max_ticks = 0});
+  int n = 0;
+  std::uint64_t seen_skip = 0;
+  loop.run([&](const TickInfo& t) noexcept {
+    seen_skip += t.skipped_before;
+    if (n == 2) {  // burn ~5 periods
+      const auto until = monotonic_ns() + 500'000;
+      while (monotonic_ns() < until) {}
+    }
+    if (++n == 10) stop = true;
+  }, stop, *stats);
+  EXPECT_GE(stats->deadline_misses(), 1u);
+  EXPECT_GE(stats->missed_periods(), 4u);
+  EXPECT_EQ(seen_skip, stats->missed_periods());
+}
+
+// The loop machinery itself (sleep, clock reads, statistics) allocates nothing on its thread.
+TEST(PeriodicLoop, LoopDoesNotAllocate) {
+  auto stats = std::make_unique<LoopStatistics>(100'000);
+  std::atomic<bool> stop{false};
+  PeriodicLoop loop({.period_ns = 100'000, .start_ns = 0, .max_ticks = 200});
+  volatile double sink = 0;
+  PHASELEAD_EXPECT_NO_ALLOC(loop.run([&](const TickInfo& t) noexcept { sink = sink + t.index; }, stop, *stats));
+}
