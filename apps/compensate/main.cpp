@@ -1,0 +1,205 @@
+// phaselead-compensate: offline delay compensation of recorded signals (SPEC §3's offline
+// definition), with every baseline predictor side by side.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "phaselead/baseline_predictors.hpp"
+#include "phaselead/offline.hpp"
+#include "tools/csv.hpp"
+#include "tools/params_io.hpp"
+
+using namespace phaselead;
+using phaselead::tools::ToolError;
+
+namespace {
+
+struct Options {
+  std::string input, output, mode = "one-port", predictor = "rbmflc", preset = "default", params, update;
+  double delay_ms = 100.0, warmup_s = 3.0;
+  std::optional<double> xi, f_min, f_max, df, lambda, alpha, rho_lambda, rho_alpha, window_s, delta;
+  std::optional<int> decimation;
+  LinearExtrapolationParams linear;
+  KalmanPredictorParams kalman;
+  double lms_mu = 0.01;
+  bool compare = false;
+};
+
+CompensatorParams resolve_params(const Options& o, double dt) {
+  CompensatorParams p = o.params.empty() ? tools::preset(o.preset, dt) : tools::load_params_file(o.params, dt);
+  auto& r = p.rbmflc;
+  if (o.xi) p.xi = *o.xi;
+  if (o.decimation) p.decimation = *o.decimation;
+  if (o.f_min) r.grid.f_min = *o.f_min;
+  if (o.f_max) r.grid.f_max = *o.f_max;
+  if (o.df) r.grid.df = *o.df;
+  if (o.delta) r.delta = *o.delta;
+  if (!o.update.empty()) {
+    try {
+      r.update = gain_update_from_string(o.update);
+    } catch (const std::exception& e) {
+      throw ToolError(std::string("--update: ") + e.what());
+    }
+  }
+  r.update_dt = dt * p.decimation;
+  const bool per_update = o.lambda || o.alpha, memory = o.rho_lambda || o.rho_alpha || o.window_s;
+  if (per_update && memory) throw ToolError("give --lambda/--alpha or --rho-lambda/--rho-alpha/--window-s, not both");
+  if (o.lambda) r.lambda = *o.lambda;
+  if (o.alpha) r.alpha = *o.alpha;
+  if (memory) {
+    if (!(o.rho_lambda && o.rho_alpha && o.window_s))
+      throw ToolError("the memory form needs --rho-lambda, --rho-alpha and --window-s");
+    try {
+      r.lambda = forgetting_from_memory(*o.rho_lambda, *o.window_s, r.update_dt);
+      r.alpha = forgetting_from_memory(*o.rho_alpha, *o.window_s, r.update_dt);
+    } catch (const std::invalid_argument& e) {
+      throw ToolError(e.what());
+    }
+  }
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ToolError(std::string("parameter out of range: ") + e.what());
+  }
+  return p;
+}
+
+OfflineResult run_predictor(const std::string& name, const std::string& mode, const Options& o,
+                            const CompensatorParams& p, const std::vector<double>& t, const std::vector<double>& y,
+                            int d) {
+  if (name == "rbmflc") {
+    if (mode == "two-port") return run_two_port_offline(p, t, y, d);
+    OnePortCompensator<double> c(p);
+    return run_one_port_offline(c, t, y, d);
+  }
+  if (name == "none") {
+    NoCompensation<double> c;
+    return run_one_port_offline(c, t, y, d);
+  }
+  if (name == "linear") {
+    LinearExtrapolation<double> c(o.linear);
+    return run_one_port_offline(c, t, y, d);
+  }
+  if (name == "kalman") {
+    KalmanPredictor<double> c(o.kalman);
+    return run_one_port_offline(c, t, y, d);
+  }
+  if (name == "lms") {
+    LmsBmflcParams lp{p.rbmflc.grid, o.lms_mu, p.xi};
+    LmsBmflc<double> c(lp);
+    return run_one_port_offline(c, t, y, d);
+  }
+  throw ToolError("unknown predictor '" + name + "' (rbmflc|none|linear|kalman|lms)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Offline delay compensation of uniformly sampled signals (SPEC §3). Input: CSV with a header, "
+      "column 't' [s, uniform] and one or more signal columns. Output CSV: t, and per column NAME, "
+      "NAME_delayed, NAME_compensated. Prints NRMSE (eq. 14/16) per column after the warm-up."};
+  Options o;
+  app.add_option("-i,--input", o.input, "input CSV")->required();
+  app.add_option("-o,--output", o.output, "output CSV (optional)");
+  app.add_option("--delay-ms", o.delay_ms, "one-way delay [ms], rounded to whole samples")->check(CLI::NonNegativeNumber);
+  app.add_option("--mode", o.mode, "one-port (decompose at the receiver) | two-port (weights sent)")
+      ->check(CLI::IsMember({"one-port", "two-port"}));
+  app.add_option("--predictor", o.predictor, "rbmflc | none | linear | kalman | lms")
+      ->check(CLI::IsMember({"rbmflc", "none", "linear", "kalman", "lms"}));
+  app.add_flag("--compare", o.compare, "also run every predictor (and both modes) and print them side by side");
+  app.add_option("--preset", o.preset, std::string("base parameters: ") + tools::preset_names());
+  app.add_option("--params", o.params, "TOML parameter file with an [rbmflc] table (e.g. from phaselead-tune)");
+  app.add_option("--xi", o.xi, "compensation factor xi (eq. 17), >= 0; default 1.2");
+  app.add_option("--f-min", o.f_min, "lowest harmonic [Hz], > 0");
+  app.add_option("--f-max", o.f_max, "highest harmonic [Hz], > f-min");
+  app.add_option("--df", o.df, "harmonic spacing [Hz], > 0");
+  app.add_option("--lambda", o.lambda, "correlation forgetting factor per update, (0, 1]");
+  app.add_option("--alpha", o.alpha, "model forgetting factor per update, (0, 1]");
+  app.add_option("--rho-lambda", o.rho_lambda, "memory form of lambda: weight left after --window-s, (0, 1)");
+  app.add_option("--rho-alpha", o.rho_alpha, "memory form of alpha: weight left after --window-s, (0, 1)");
+  app.add_option("--window-s", o.window_s, "memory window [s] for the rho forms (eq. 11)");
+  app.add_option("--delta", o.delta, "regularisation delta, >= 0");
+  app.add_option("--decimation", o.decimation, "decompose every k-th sample, k >= 1");
+  app.add_option("--update", o.update, "reference (literal, O(N^3)) | recursive (O(N^2)) | rotating (O(N)) | table (O(N))");
+  app.add_option("--warmup-s", o.warmup_s, "seconds excluded from the metrics at the start")->check(CLI::NonNegativeNumber);
+  app.add_option("--velocity-cutoff-hz", o.linear.velocity_cutoff_hz, "linear predictor: velocity low-pass [Hz]");
+  app.add_option("--kalman-jerk-psd", o.kalman.jerk_psd, "kalman predictor: white-jerk PSD [m^2/s^5]");
+  app.add_option("--kalman-meas-var", o.kalman.measurement_var, "kalman predictor: measurement variance [m^2]");
+  app.add_option("--lms-mu", o.lms_mu, "LMS BMFLC step mu");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const tools::CsvTable in = tools::read_csv(o.input);
+    const int tc = in.column_index("t");
+    if (tc < 0) throw ToolError(o.input + ": no column named 't'");
+    if (in.header.size() < 2) throw ToolError(o.input + ": no signal column besides 't'");
+    const double dt = tools::check_uniform_time(in, tc);
+    const int d = static_cast<int>(std::lround(o.delay_ms * 1e-3 / dt));
+    const auto& t = in.columns[static_cast<std::size_t>(tc)];
+    const double needed = d * dt + o.warmup_s;
+    if (t.back() - t.front() <= needed)
+      throw ToolError(fmt::format("{}: {} samples ({:.3f} s) are not more than delay + warm-up ({:.3f} s)", o.input,
+                                  t.size(), t.back() - t.front(), needed));
+    const CompensatorParams p = resolve_params(o, dt);
+    o.linear.xi = o.kalman.xi = p.xi;
+    o.linear.validate();
+    o.kalman.validate();
+    if (!(o.lms_mu > 0.0)) throw ToolError("--lms-mu must be > 0");
+
+    fmt::print("input {}: {} samples, dt {:.6g} s; delay {} ms = {} samples; warm-up {} s\n", o.input, t.size(), dt,
+               d * dt * 1e3, d, o.warmup_s);
+    fmt::print("R-BMFLC: f {}..{} Hz step {} (N = {}), lambda {:.8f}, alpha {:.8f}, delta {}, xi {}, decimation {}, update {}\n",
+               p.rbmflc.grid.f_min, p.rbmflc.grid.f_max, p.rbmflc.grid.df, p.rbmflc.grid.kernel_size(), p.rbmflc.lambda,
+               p.rbmflc.alpha, p.rbmflc.delta, p.xi, p.decimation, to_string(p.rbmflc.update));
+
+    std::vector<std::string> header{"t"};
+    std::vector<std::vector<double>> keep;
+    keep.reserve(3 * in.header.size());
+    std::vector<const std::vector<double>*> out_cols{&t};
+    for (std::size_t c = 0; c < in.header.size(); ++c) {
+      if (static_cast<int>(c) == tc) continue;
+      const auto& y = in.columns[c];
+      const std::string& name = in.header[c];
+      struct Row {
+        std::string label;
+        NrmseAccumulator acc;
+      };
+      std::vector<Row> rows;
+      const OfflineResult main = run_predictor(o.predictor, o.mode, o, p, t, y, d);
+      rows.push_back({o.predictor + (o.predictor == "rbmflc" ? " " + o.mode : ""), score(t, y, main, d, o.warmup_s)});
+      if (o.compare) {
+        for (const char* extra : {"rbmflc one-port", "rbmflc two-port", "none", "linear", "kalman", "lms"}) {
+          const std::string label = extra;
+          if (label == rows[0].label) continue;
+          const std::string pred = label.substr(0, label.find(' '));
+          const std::string mode = label.find(' ') == std::string::npos ? "one-port" : label.substr(label.find(' ') + 1);
+          rows.push_back({label, score(t, y, run_predictor(pred, mode, o, p, t, y, d), d, o.warmup_s)});
+        }
+      }
+      fmt::print("\ncolumn {}:\n  {:<18} {:>8} {:>14} {:>14}\n", name, "predictor", "NRMSE", "RMSE comp", "RMSE delayed");
+      for (const auto& r : rows)
+        fmt::print("  {:<18} {:>8.4f} {:>14.6g} {:>14.6g}\n", r.label, r.acc.nrmse(), r.acc.rmse_compensated(),
+                   r.acc.rmse_delayed());
+      header.insert(header.end(), {name, name + "_delayed", name + "_compensated"});
+      keep.push_back(main.delayed);
+      keep.push_back(main.compensated);
+      out_cols.push_back(&y);
+      out_cols.push_back(&keep[keep.size() - 2]);
+      out_cols.push_back(&keep.back());
+    }
+    if (!o.output.empty()) {
+      tools::write_csv(o.output, header, out_cols);
+      fmt::print("\nwrote {}\n", o.output);
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "phaselead-compensate: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}
