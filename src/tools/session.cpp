@@ -120,7 +120,7 @@ Session::StartResult Session::wait_for_start(double timeout_s, double start_dela
         epoch -= epoch % period_us_;
         set_epoch(epoch);
         set_state(Msg::STATE_RUNNING);
-        publish_now();
+        publish();
         return {true, epoch, fmt::format("follower found, new session epoch {} us", epoch)};
       }
     }

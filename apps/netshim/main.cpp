@@ -1,0 +1,83 @@
+// phaselead-netshim: the variable-delay network between phaselead-leader and phaselead-follower.
+// See src/tools/netshim.hpp for the model. Usage:
+//   phaselead-netshim scenarios/<name>.toml [--lcm-url URL] [--log-dir DIR] [--exit-after-leader S]
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "tools/app_common.hpp"
+#include "tools/netshim.hpp"
+
+using namespace phaselead;
+using namespace phaselead::tools;
+
+int main(int argc, char** argv) {
+  CLI::App app{"phaselead-netshim: republishes LCM messages after the scenario's delay model"};
+  DistributedOptions opt;
+  opt.priority = 70;
+  opt.add_to(app);
+  double exit_after = 1.0;
+  app.add_option("--exit-after-leader", exit_after,
+                 "exit this many seconds after the leader reports done (0: run until SIGINT/SIGTERM)");
+  CLI11_PARSE(app, argc, argv);
+  auto& stop = install_stop_signals();
+
+  toml::table scenario;
+  NetShimParams params;
+  double duration = opt.duration_s;
+  try {
+    scenario = toml::parse_file(opt.scenario);
+    const auto base = std::filesystem::path(opt.scenario).parent_path().string();
+    params = netshim_params_from_scenario(scenario, base.empty() ? "." : base);
+    if (duration < 0) duration = scenario["duration"].value_or(scenario["run"]["duration"].value_or(30.0));
+  } catch (const std::exception& e) {
+    std::cerr << "phaselead-netshim: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  params.idle_exit_s = exit_after;
+  const std::int64_t hash = config_hash(scenario, duration);
+  const std::string name = std::filesystem::path(opt.scenario).stem().string();
+
+  try {
+    LcmComm comm({opt.lcm_url, opt.prefix});
+    NetShim shim(comm, params, hash, name);
+    comm.start();
+    RealtimeReport rt;
+    std::thread timing([&] {
+      RealtimeParams rp = opt.realtime();
+      rp.lock_memory = false;  // the shim's buffers are large and not touched by a control loop
+      rt = apply_realtime_policy(rp);
+      if (!rt.ok) {
+        stop = true;
+        return;
+      }
+      shim.run(stop);
+    });
+    timing.join();
+    comm.stop();
+    if (!rt.ok) {
+      std::cerr << "phaselead-netshim: " << rt.summary() << "\n";
+      return kExitRealtime;
+    }
+    nlohmann::json j = shim.statistics();
+    j["realtime"] = to_json(rt);
+    j["config_hash"] = fmt::format("{:016x}", hash);
+    j["scenario"] = name;
+    const std::string path = (std::filesystem::path(opt.log_dir) / "netshim_stats.json").string();
+    std::string err;
+    if (!write_json(path, j, &err)) std::cerr << "phaselead-netshim: " << err << "\n";
+    if (!opt.quiet) {
+      const auto& l = j["lateness_us"];
+      fmt::print("netshim: L->F forwarded {} lost {} | F->L forwarded {} lost {} | lateness p50 {:.1f} p99 {:.1f} max {:.1f} us -> {}\n",
+                 j["leader_to_follower"]["forwarded"].get<std::uint64_t>(), j["leader_to_follower"]["lost_by_model"].get<std::uint64_t>(),
+                 j["follower_to_leader"]["forwarded"].get<std::uint64_t>(), j["follower_to_leader"]["lost_by_model"].get<std::uint64_t>(),
+                 l["p50"].get<double>(), l["p99"].get<double>(), l["max"].get<double>(), path);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "phaselead-netshim: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  return kExitOk;
+}
