@@ -6,8 +6,9 @@
 //
 // Four ways to compute it, all giving the same K (the fast ones within a stated tolerance):
 //  - kReference:     the literal form: Cholesky factorisation and solve every update, O(N³).
-//  - kRecursive:     O(N²), any timing: R kept up to date, K from a preconditioned conjugate-gradient
-//                    solve warm-started with the previous gain rotated to the new time (see below).
+//  - kRecursive:     O(N²), any timing: R kept up to date, K from a conjugate-gradient solve
+//                    preconditioned by a Cholesky factor refreshed every cg_refactor_interval
+//                    updates and warm-started with the previous gain rotated to the new time.
 //  - kRotating:      O(N), uniform update times, any grid. The kernel obeys x_{n+1} = Q x_n with Q an
 //                    orthogonal block rotation, so R_n = Q R_{n-1} Qᵀ + λⁿ x₀x₀ᵀ and therefore
 //                    K_n = Q K_{n-1} + O(λⁿ): once the start-up transient has decayed the gain is the
@@ -62,6 +63,7 @@ struct GainParams {
   double steady_tolerance = 1e-11;  ///< relative ‖K − QK_prev‖ that ends the transient (fast modes)
   double cg_tolerance = 1e-11;      ///< relative residual of the kRecursive solve
   int cg_max_iterations = 16;       ///< per update (bounded time for real-time use)
+  int cg_refactor_interval = 64;    ///< kRecursive: updates between preconditioner refactorisations
   std::size_t table_max_bytes = std::size_t{256} << 20;  ///< kPeriodicTable memory cap
 
   void validate() const {
@@ -73,6 +75,7 @@ struct GainParams {
     if (!(update_dt > 0.0) || !std::isfinite(update_dt))
       throw std::invalid_argument("update_dt must be > 0 (got " + std::to_string(update_dt) + ")");
     if (cg_max_iterations < 1) throw std::invalid_argument("cg_max_iterations must be >= 1");
+    if (cg_refactor_interval < 1) throw std::invalid_argument("cg_refactor_interval must be >= 1");
   }
 };
 
@@ -205,16 +208,28 @@ class GainSequence {
     }
   }
 
+  // Preconditioned CG on (R + δI) K = x. The preconditioner is an exact Cholesky factor of
+  // R + δI refreshed every cg_refactor_interval updates (one O(N³) factorisation amortised over
+  // the interval: O(N²) per update on average); R drifts little within an interval, so a couple of
+  // iterations reach the tolerance, whatever the timing.
   void recursive(double h, bool first) noexcept {
     update_correlation();
-    if (!first) rotate(h, k_);  // warm start: exact in the steady state with uniform timing
-    // Preconditioned CG on (R + δI) K = x, Jacobi preconditioner.
     const Scalar delta = Scalar(p_.delta);
+    if (steps_ % p_.cg_refactor_interval == 0) {
+      a_ = r_;
+      a_.diagonal().array() += delta;
+      llt_.compute(a_);
+      k_ = x_;
+      llt_.solveInPlace(k_);  // exact at refactorisation
+      return;
+    }
+    if (!first) rotate(h, k_);  // warm start: exact in the steady state with uniform timing
     res_.noalias() = x_ - r_ * k_;
     res_ -= delta * k_;
     const Scalar stop = Scalar(p_.cg_tolerance) * x_.norm();
     if (res_.norm() <= stop) return;
-    z_ = res_.cwiseQuotient((r_.diagonal().array() + delta).matrix());
+    z_ = res_;
+    llt_.solveInPlace(z_);
     dir_ = z_;
     Scalar rz = res_.dot(z_);
     for (int it = 0; it < p_.cg_max_iterations; ++it) {
@@ -225,7 +240,8 @@ class GainSequence {
       res_ -= step * adir_;
       ++cg_iterations_;
       if (res_.norm() <= stop) break;
-      z_ = res_.cwiseQuotient((r_.diagonal().array() + delta).matrix());
+      z_ = res_;
+      llt_.solveInPlace(z_);
       const Scalar rz_next = res_.dot(z_);
       dir_ = z_ + (rz_next / rz) * dir_;
       rz = rz_next;

@@ -36,6 +36,7 @@ struct RbmflcParams {
   double steady_tolerance = 1e-11;
   double cg_tolerance = 1e-11;
   int cg_max_iterations = 16;
+  int cg_refactor_interval = 64;
 
   /// The paper's tuned values taken literally (§IV): f_max = 3 Hz, α = 0.40^(1/50),
   /// λ = 0.32^(1/50) (γ = 50 updates), δ = 0.1. The paper does not state its update rate.
@@ -61,6 +62,7 @@ struct RbmflcParams {
     g.steady_tolerance = steady_tolerance;
     g.cg_tolerance = cg_tolerance;
     g.cg_max_iterations = cg_max_iterations;
+    g.cg_refactor_interval = cg_refactor_interval;
     return g;
   }
 

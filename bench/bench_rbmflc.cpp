@@ -1,0 +1,149 @@
+// Microbenchmarks of the R-BMFLC update (SPEC §2), the regenerator and the baseline predictors.
+// Each reports allocs/iter from the malloc-counting hook (must be 0).
+// Run: build/bench/bench_rbmflc --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "phaselead/baseline_predictors.hpp"
+#include "phaselead/delay_compensator.hpp"
+#include "phaselead/reaching_trajectory.hpp"
+
+using namespace phaselead;
+
+namespace {
+
+constexpr double kDt = 1e-3;
+
+std::vector<double> signal(int n) {
+  ReachingTrajectory traj;
+  std::vector<double> y(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) y[static_cast<std::size_t>(i)] = traj.at(i * kDt).position;
+  return y;
+}
+
+void report_allocs(benchmark::State& state, std::int64_t allocs) {
+  state.counters["allocs/iter"] =
+      benchmark::Counter(static_cast<double>(allocs), benchmark::Counter::kAvgIterations);
+}
+
+// Steady-state update cost: warmed past the start-up transient of the fast modes.
+template <typename Scalar, int L, int Dof, GainUpdate Mode>
+void BM_Update(benchmark::State& state) {
+  RbmflcParams p;
+  p.grid = {0.1, 0.1 * L, 0.1};
+  p.update = Mode;
+  Rbmflc<Scalar, L, Dof> f(p);
+  const auto y = signal(20000);
+  Eigen::Matrix<Scalar, Dof, 1> d;
+  std::int64_t n = 0;
+  const int warm = (Mode == GainUpdate::kReference) ? 200 : 15000;
+  for (; n < warm; ++n) {
+    d.setConstant(static_cast<Scalar>(y[static_cast<std::size_t>(n % 20000)]));
+    f.update(d, n * kDt);
+  }
+  phaselead::testing::AllocationCounter allocs;
+  for (auto _ : state) {
+    d.setConstant(static_cast<Scalar>(y[static_cast<std::size_t>(n % 20000)]));
+    f.update(d, static_cast<double>(n) * kDt);
+    benchmark::DoNotOptimize(f.weights().data());
+    ++n;
+  }
+  report_allocs(state, allocs.count());
+  state.counters["steady"] = f.gains().steady() ? 1 : 0;
+}
+
+#define PL_UPDATE(S, L, D, M) BENCHMARK_TEMPLATE(BM_Update, S, L, D, GainUpdate::M)
+#define PL_UPDATE_ALL_MODES(S, L, D) \
+  PL_UPDATE(S, L, D, kReference);    \
+  PL_UPDATE(S, L, D, kRecursive);    \
+  PL_UPDATE(S, L, D, kRotating);     \
+  PL_UPDATE(S, L, D, kPeriodicTable)
+
+PL_UPDATE_ALL_MODES(double, 10, 1);
+PL_UPDATE_ALL_MODES(double, 20, 1);
+PL_UPDATE_ALL_MODES(double, 30, 1);
+PL_UPDATE_ALL_MODES(double, 50, 1);
+PL_UPDATE_ALL_MODES(double, 30, 3);
+PL_UPDATE_ALL_MODES(float, 30, 1);
+PL_UPDATE_ALL_MODES(float, 30, 3);
+
+template <typename Scalar, int L>
+void BM_RegeneratorOutput(benchmark::State& state) {
+  HarmonicGrid g{0.1, 0.1 * L, 0.1};
+  TwoPortRegenerator<Scalar, L> regen(g, 1.0);
+  Eigen::Matrix<Scalar, 2 * L + 1, 1> w = Eigen::Matrix<Scalar, 2 * L + 1, 1>::Random();
+  regen.receive(w, 0.0);
+  Eigen::Matrix<Scalar, 1, 1> out;
+  double t = 0.0;
+  phaselead::testing::AllocationCounter allocs;
+  for (auto _ : state) {
+    regen.output(t, out);
+    benchmark::DoNotOptimize(out.data());
+    t += kDt;
+  }
+  report_allocs(state, allocs.count());
+}
+BENCHMARK_TEMPLATE(BM_RegeneratorOutput, double, 30);
+BENCHMARK_TEMPLATE(BM_RegeneratorOutput, float, 30);
+BENCHMARK_TEMPLATE(BM_RegeneratorOutput, double, 50);
+
+template <typename Predictor>
+void run_predictor(benchmark::State& state, Predictor& pred) {
+  const auto y = signal(20000);
+  Eigen::Matrix<double, 1, 1> in, out;
+  std::int64_t n = 0;
+  phaselead::testing::AllocationCounter allocs;
+  for (auto _ : state) {
+    in[0] = y[static_cast<std::size_t>(n % 20000)];
+    pred.receive(in, n * kDt, n, n * kDt + 0.1);
+    pred.output(n * kDt + 0.1, out);
+    benchmark::DoNotOptimize(out.data());
+    ++n;
+  }
+  report_allocs(state, allocs.count());
+}
+
+void BM_Predictor_None(benchmark::State& s) {
+  NoCompensation<double> p;
+  run_predictor(s, p);
+}
+void BM_Predictor_Linear(benchmark::State& s) {
+  LinearExtrapolation<double> p(LinearExtrapolationParams{});
+  run_predictor(s, p);
+}
+void BM_Predictor_Kalman(benchmark::State& s) {
+  KalmanPredictor<double> p(KalmanPredictorParams{});
+  run_predictor(s, p);
+}
+void BM_Predictor_Lms(benchmark::State& s) {
+  LmsBmflc<double, 30> p(LmsBmflcParams{});
+  run_predictor(s, p);
+}
+void BM_Predictor_OnePortRotating(benchmark::State& s) {
+  CompensatorParams c;
+  OnePortCompensator<double, 30> p(c);
+  run_predictor(s, p);
+}
+BENCHMARK(BM_Predictor_None);
+BENCHMARK(BM_Predictor_Linear);
+BENCHMARK(BM_Predictor_Kalman);
+BENCHMARK(BM_Predictor_Lms);
+BENCHMARK(BM_Predictor_OnePortRotating);
+
+// Construction cost of the periodic table (one period of literal gains, 10 s at 1 kHz).
+void BM_TableBuild_L30(benchmark::State& state) {
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    GainParams g;
+    g.lambda = 0.99 + 1e-9 * static_cast<double>(state.iterations());  // defeat the cache
+    auto t = PeriodicGainTable<double, 30>::shared(g);
+    bytes = t->gains.size() * sizeof(double);
+    benchmark::DoNotOptimize(t.get());
+  }
+  state.counters["table_MB"] = static_cast<double>(bytes) / 1e6;
+}
+BENCHMARK(BM_TableBuild_L30)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
