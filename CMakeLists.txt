@@ -33,19 +33,19 @@ target_link_libraries(phaselead INTERFACE Threads::Threads)
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/phaselead/version.hpp @ONLY)
 target_include_directories(phaselead INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
 
-install(TARGETS phaselead EXPORT phaseleadTargets)
-install(DIRECTORY include/phaselead DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS phaselead EXPORT phaseleadTargets COMPONENT library)
+install(DIRECTORY include/phaselead DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT library)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/phaselead/version.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/phaselead)
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/phaselead COMPONENT library)
 set(PHASELEAD_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/phaselead) # arch-independent: header-only
-install(EXPORT phaseleadTargets NAMESPACE phaselead:: DESTINATION ${PHASELEAD_CMAKE_DIR})
+install(EXPORT phaseleadTargets NAMESPACE phaselead:: DESTINATION ${PHASELEAD_CMAKE_DIR} COMPONENT library)
 configure_package_config_file(cmake/phaseleadConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/phaseleadConfig.cmake INSTALL_DESTINATION ${PHASELEAD_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/phaseleadConfigVersion.cmake
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/phaseleadConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/phaseleadConfigVersion.cmake
-        DESTINATION ${PHASELEAD_CMAKE_DIR})
+        DESTINATION ${PHASELEAD_CMAKE_DIR} COMPONENT library)
 
 # ---- tools, tests, benchmarks ------------------------------------------------------------
 if(PHASELEAD_BUILD_APPS)

@@ -75,11 +75,12 @@ CsvTable read_csv(const std::string& path) {
 double check_uniform_time(const CsvTable& table, int t_col) {
   const auto& t = table.columns.at(static_cast<std::size_t>(t_col));
   if (t.size() < 2) throw ToolError(fmt::format("{}: need at least 2 samples", table.path));
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (!(t[i] > t[i - 1]))
+      throw ToolError(fmt::format("{}:{}: column 't' is not increasing ({} after {})", table.path, i + 2, t[i], t[i - 1]));
   const double dt = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
   for (std::size_t i = 1; i < t.size(); ++i) {
     const double h = t[i] - t[i - 1];
-    if (!(h > 0.0))
-      throw ToolError(fmt::format("{}:{}: column 't' is not increasing ({} after {})", table.path, i + 2, t[i], t[i - 1]));
     if (std::abs(h - dt) > 1e-6 * dt + 1e-9)
       throw ToolError(fmt::format("{}:{}: column 't' is not uniform (step {} s, mean step {} s)", table.path, i + 2, h, dt));
   }
