@@ -1,0 +1,190 @@
+// Stations, messages and the in-process bilateral simulator.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "alloc_counter.hpp"
+#include "phaselead/bilateral_sim.hpp"
+
+using namespace phaselead;
+using V1 = Eigen::Matrix<double, 1, 1>;
+
+namespace {
+
+BilateralSimConfig short_config(CompensatorMode mode, double duration, double switch_on) {
+  BilateralSimConfig c;
+  c.duration_s = duration;
+  c.leader_station.mode = c.follower_station.mode = mode;
+  c.leader_station.switch_on_s = switch_on;
+  // the force-channel decomposer of the scenario files
+  auto& r = c.leader_station.compensator.rbmflc;
+  r.lambda = std::pow(0.32, 1e-3 / 0.2);
+  r.alpha = std::pow(0.40, 1e-3 / 0.2);
+  r.delta = 10.0;
+  c.follower_station.rbmflc = r;
+  c.leader_station.compensator.xi = mode == CompensatorMode::two_port ? 1.0 : 1.2;
+  return c;
+}
+
+struct RunResult {
+  double fe_after = 0, act_after = 0;
+  double max_x = 0, max_f = 0;
+  bool finite = true;
+};
+
+RunResult run(const BilateralSimConfig& c, double window_switch) {
+  BilateralSim<double, 1> sim(c);
+  BilateralMetrics m(c.duration_s, window_switch, 1.0, c.dt);
+  while (!sim.done()) {
+    const BilateralSample* s = nullptr;
+    PHASELEAD_EXPECT_NO_ALLOC(s = &sim.step());
+    m.add(*s);
+  }
+  return {m.after().force_error.value(), m.after().activation.value(), m.max_abs_position(), m.max_abs_force(),
+          m.finite()};
+}
+
+}  // namespace
+
+TEST(LeaderStation, SignsStaleRampAndRejects) {
+  LeaderStationParams p;
+  p.mode = CompensatorMode::none;
+  p.expected_delay_s = 0.01;
+  p.stale_timeout_s = 0.01;
+  p.ramp_s = 0.005;
+  p.mtdpc.xi_h = 0.0;
+  LeaderStation<double, 1> ls(p);
+  DeviceReading<double, 1> r;
+  r.position[0] = 0.25;
+  r.velocity[0] = 0.0;
+  FollowerForce f;
+  f.num_dof = 1;
+  f.force[0] = 4.0;  // the wall pushes back with 4 N
+  f.utime = 0;
+  PHASELEAD_EXPECT_NO_ALLOC(ls.on_follower_force(f, 0.005));
+  const LeaderStation<double, 1>::Tick* k = nullptr;
+  PHASELEAD_EXPECT_NO_ALLOC(k = &ls.tick(r, 0.005));
+  EXPECT_EQ(k->command[0], -4.0);  // push-back = negative device force
+  EXPECT_EQ(k->state.utime, 5000);
+  EXPECT_EQ(k->state.position[0], 0.25);
+  EXPECT_FALSE(k->stale);
+  // no fresh message: stale after expected + timeout = 20 ms, then the force ramps to 0 in 5 ms
+  double t = 0.005;
+  for (int i = 0; i < 40; ++i) {
+    t += 1e-3;
+    k = &ls.tick(r, t);
+  }
+  EXPECT_TRUE(k->stale);
+  EXPECT_EQ(k->command[0], 0.0);
+  EXPECT_GE(ls.counters().stale_events, 1u);
+  // rejects
+  FollowerForce bad = f;
+  bad.num_dof = 2;
+  ls.on_follower_force(bad, t);
+  bad = f;
+  bad.force[0] = std::nan("");
+  bad.utime = 100000;
+  ls.on_follower_force(bad, t);
+  EXPECT_EQ(ls.counters().rejected, 2u);
+  ls.on_follower_force(f, t);  // utime 0 again: out of order
+  EXPECT_EQ(ls.counters().out_of_order, 1u);
+}
+
+TEST(FollowerStation, PdPlusLocalForceFeedbackAndHold) {
+  FollowerStationParams p;
+  p.mode = CompensatorMode::none;
+  p.kp = 100.0;
+  p.kd = 10.0;
+  p.c5 = -1.0;
+  p.expected_delay_s = 0.01;
+  p.stale_timeout_s = 0.01;
+  FollowerStation<double, 1> fs(p);
+  LeaderState m;
+  m.num_dof = 1;
+  m.position[0] = 0.25;
+  m.velocity[0] = 0.1;
+  m.utime = 0;
+  PHASELEAD_EXPECT_NO_ALLOC(fs.on_leader_state(m, 0.005));
+  DeviceReading<double, 1> r;
+  r.position[0] = 0.24;
+  r.velocity[0] = 0.0;
+  r.has_force_sensor = true;
+  r.force[0] = -4.0;  // the wall pushes the follower back with 4 N
+  const FollowerStation<double, 1>::Tick* k = nullptr;
+  PHASELEAD_EXPECT_NO_ALLOC(k = &fs.tick(r, 0.005));
+  // u = 100 * 0.01 + 10 * 0.1 + (-1)(-4) = 1 + 1 + 4
+  EXPECT_NEAR(k->command[0], 6.0, 1e-12);
+  EXPECT_EQ(k->force_msg.force[0], 4.0);  // sent in push-back convention
+  EXPECT_EQ(k->force_msg.utime, 5000);
+  // stale: holds the position it had at the stale onset, v_ref = 0
+  r.force[0] = 0.0;
+  for (int i = 1; i <= 30; ++i) k = &fs.tick(r, 0.005 + i * 1e-3);
+  EXPECT_TRUE(k->stale);
+  EXPECT_NEAR(k->target_position[0], 0.24, 1e-12);
+  EXPECT_NEAR(k->command[0], 0.0, 1e-12);
+}
+
+TEST(FollowerStation, TwoPortWeightsMessage) {
+  FollowerStationParams p;
+  p.mode = CompensatorMode::two_port;
+  FollowerStation<double, 1> fs(p);
+  DeviceReading<double, 1> r;
+  r.has_force_sensor = true;
+  for (int n = 0; n < 100; ++n) {
+    r.force[0] = -std::sin(2 * M_PI * n * 1e-3);
+    PHASELEAD_EXPECT_NO_ALLOC(fs.tick(r, n * 1e-3));
+  }
+  const auto& w = fs.weights_msg();
+  EXPECT_EQ(w.num_weights, p.rbmflc.grid.kernel_size());
+  EXPECT_EQ(w.num_dof, 1);
+  EXPECT_EQ(w.seq, 99);
+  EXPECT_EQ(w.weights[3], fs.decomposer()->weights()(3, 0));
+}
+
+TEST(BilateralSim, DeterministicSameSeedSameResult) {
+  auto c = short_config(CompensatorMode::one_port, 3.0, 1.5);
+  c.follower_to_leader.jitter = JitterKind::gaussian;
+  c.follower_to_leader.jitter_ms = 3.0;
+  c.follower_to_leader.fifo = true;
+  const RunResult a = run(c, 1.5), b = run(c, 1.5);
+  EXPECT_EQ(a.fe_after, b.fe_after);
+  EXPECT_EQ(a.act_after, b.act_after);
+  c.op.intention.seed = 2;
+  const RunResult d = run(c, 1.5);
+  EXPECT_NE(a.fe_after, d.fe_after);
+}
+
+// A few seconds at 60 ms: bounded, and the compensator (switched on at 2 s) lowers the force
+// error index over the same window compared with the same seed never switched on.
+TEST(BilateralSim, BoundedAndCompensatorReducesForceErrorAt60ms) {
+  for (auto mode : {CompensatorMode::one_port, CompensatorMode::two_port}) {
+    double fe_on = 0, fe_off = 0;
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      auto on = short_config(mode, 8.0, 2.0);
+      on.op.intention.seed = seed;
+      auto off = on;
+      off.leader_station.switch_on_s = 1e9;
+      const RunResult a = run(on, 2.0), b = run(off, 2.0);
+      EXPECT_TRUE(a.finite && b.finite);
+      EXPECT_LT(a.max_x, 0.5) << "positions stay within the workspace";
+      EXPECT_LT(a.max_f, 100.0) << "forces stay bounded";
+      fe_on += a.fe_after;
+      fe_off += b.fe_after;
+    }
+    EXPECT_LT(fe_on, fe_off) << to_string(mode);
+  }
+}
+
+TEST(BilateralSim, ThreeDofCompilesAndRuns) {
+  auto c = short_config(CompensatorMode::one_port, 1.0, 0.5);
+  c.leader_station.compensator.rbmflc.grid = {0.5, 3.0, 0.5};
+  BilateralSim<double, 3> sim(c, Eigen::Vector3d(1, 1, 0));
+  BilateralMetrics m(c.duration_s, 0.5, 0.1, c.dt);
+  while (!sim.done()) {
+    const BilateralSample* s = nullptr;
+    PHASELEAD_EXPECT_NO_ALLOC(s = &sim.step());
+    m.add(*s);
+  }
+  EXPECT_TRUE(m.finite());
+  EXPECT_GT(m.max_abs_position(), 0.01);  // it moved along the diagonal axis
+}
