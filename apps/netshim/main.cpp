@@ -9,6 +9,7 @@
 
 #include "tools/app_common.hpp"
 #include "tools/netshim.hpp"
+#include "tools/station_process.hpp"
 
 using namespace phaselead;
 using namespace phaselead::tools;
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
   opt.priority = 70;
   opt.add_to(app);
   double exit_after = 1.0;
+  double release_grid_us = 1000;
+  app.add_option("--release-grid-us", release_grid_us,
+                 "release messages on this tick grid [us] (0: at the exact arrival time)");
   app.add_option("--exit-after-leader", exit_after,
                  "exit this many seconds after the leader reports done (0: run until SIGINT/SIGTERM)");
   CLI11_PARSE(app, argc, argv);
@@ -28,10 +32,12 @@ int main(int argc, char** argv) {
   NetShimParams params;
   double duration = opt.duration_s;
   try {
-    scenario = toml::parse_file(opt.scenario);
-    const auto base = std::filesystem::path(opt.scenario).parent_path().string();
-    params = netshim_params_from_scenario(scenario, base.empty() ? "." : base);
-    if (duration < 0) duration = scenario["duration"].value_or(scenario["run"]["duration"].value_or(30.0));
+    // The same loader as the stations: the delays and the configuration hash must agree.
+    const BilateralSimConfig cfg = load_distributed_scenario(opt.scenario, opt.duration_s, "", &scenario);
+    params.leader_to_follower = cfg.leader_to_follower;
+    params.follower_to_leader = cfg.follower_to_leader;
+    params.release_grid_s = release_grid_us * 1e-6;
+    duration = cfg.duration_s;
   } catch (const std::exception& e) {
     std::cerr << "phaselead-netshim: " << e.what() << "\n";
     return kExitUsage;
@@ -41,7 +47,9 @@ int main(int argc, char** argv) {
   const std::string name = std::filesystem::path(opt.scenario).stem().string();
 
   try {
-    LcmComm comm({opt.lcm_url, opt.prefix});
+    LcmComm::Params cp{opt.lcm_url, opt.prefix};
+    cp.rt_priority = opt.rt == "off" ? 0 : std::max(1, opt.priority - 5);
+    LcmComm comm(cp);
     NetShim shim(comm, params, hash, name);
     comm.start();
     RealtimeReport rt;

@@ -1,6 +1,9 @@
 #include "tools/lcm_comm.hpp"
 
+#include "phaselead/realtime_policy.hpp"
+
 #include <poll.h>
+#include <sys/prctl.h>
 #include <sys/eventfd.h>
 #include <time.h>
 #include <unistd.h>
@@ -74,6 +77,13 @@ bool LcmComm::inject(const std::string& channel, const void* data, int size) {
   return false;
 }
 
+std::vector<std::pair<std::string, const ChannelCounters*>> LcmComm::channel_counters() const {
+  std::vector<std::pair<std::string, const ChannelCounters*>> v;
+  for (const auto& in : inbound_)
+    if (in->validated) v.emplace_back(in->channel, in->counters.get());
+  return v;
+}
+
 void LcmComm::start() {
   if (running_.exchange(true)) return;
   stop_ = false;
@@ -88,7 +98,18 @@ void LcmComm::stop() {
   running_ = false;
 }
 
+std::string LcmComm::realtime_message() const {
+  std::lock_guard lk(rt_mu_);
+  return rt_message_;
+}
+
 void LcmComm::run() {
+  if (params_.rt_priority > 0) {
+    const RealtimeStep st = set_fifo_priority(params_.rt_priority);
+    prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
+    std::lock_guard lk(rt_mu_);
+    rt_message_ = (st.ok ? "comm thread " : "comm thread (best effort, continuing): ") + st.message;
+  }
   pollfd fds[2];
   fds[0].fd = lcm_.getFileno();
   fds[0].events = POLLIN;

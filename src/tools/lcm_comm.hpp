@@ -15,8 +15,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "phaselead/spsc_queue.hpp"
@@ -35,6 +37,7 @@ class LcmComm {
   struct Params {
     std::string url{kDefaultLcmUrl};
     std::string prefix{"PHASELEAD_"};  ///< channel name prefix
+    int rt_priority{0};                 ///< SCHED_FIFO priority of the comm thread (0: normal)
   };
 
   /// Throws std::runtime_error if LCM cannot be initialised (bad URL, no multicast route).
@@ -54,6 +57,7 @@ class LcmComm {
     auto in = std::make_unique<Inbound>();
     in->counters = std::make_unique<ChannelCounters>();
     in->seq = std::make_unique<SequenceTracker>();
+    in->validated = true;
     ChannelCounters* c = in->counters.get();
     SequenceTracker* st = in->seq.get();
     auto scratch = std::make_shared<Wire>();
@@ -107,12 +111,18 @@ class LcmComm {
   /// Feeds a buffer to a subscribed channel's handler as if it had arrived (tests).
   bool inject(const std::string& channel, const void* data, int size);
 
+  /// Counters of every validated inbound channel (name, counters).
+  std::vector<std::pair<std::string, const ChannelCounters*>> channel_counters() const;
+
   std::uint64_t published() const noexcept { return published_.load(); }
+  /// Outcome of the comm thread's SCHED_FIFO request (empty if none was requested).
+  std::string realtime_message() const;
   std::uint64_t publish_errors() const noexcept { return publish_errors_.load(); }
 
  private:
   struct Inbound {
     std::string channel;
+    bool validated{false};
     std::function<void(const void*, int)> handle;
     std::unique_ptr<ChannelCounters> counters;
     std::unique_ptr<SequenceTracker> seq;
@@ -135,6 +145,8 @@ class LcmComm {
   std::thread thread_;
   std::atomic<bool> running_{false}, stop_{false};
   std::atomic<std::uint64_t> published_{0}, publish_errors_{0};
+  std::string rt_message_;
+  mutable std::mutex rt_mu_;
 };
 
 }  // namespace phaselead::tools

@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -78,6 +79,8 @@ void NetShim::on_data(int channel, const void* data, int size) {
   }
   static thread_local Pending p;  // comm thread only; 8 KiB kept off its stack
   p.arrival_s = t_s + dec.delay_s;
+  if (params_.release_grid_s > 0)
+    p.arrival_s = std::ceil(p.arrival_s / params_.release_grid_s - 1e-6) * params_.release_grid_s;
   p.msg.channel = channel;
   p.msg.size = size;
   p.msg.utime = utime;

@@ -10,6 +10,10 @@
 // Messages are held in phaselead::DelayLine (ordered by arrival); FIFO where the profile allows
 // it is the model's business. Drops (model loss, overflow, malformed, no session yet) are counted.
 //
+// Release grid: the receivers read their queues once per 1 kHz tick, so releasing a message at
+// its exact arrival or at the next tick boundary is indistinguishable to them — except that the
+// boundary makes the tick at which it is used deterministic (release_grid_s, default 1 ms).
+//
 // Threads: the LCM comm thread decides each message's fate on arrival and hands it over through
 // an SPSC queue; the timing thread sleeps (ppoll, ns resolution, timer slack 1 ns) until the
 // earliest due message, or until new input, and publishes it itself — one hop, so lateness is a
@@ -35,6 +39,10 @@ struct NetShimParams {
   DelayParams follower_to_leader{};
   std::size_t capacity{2048};  ///< in-flight messages (all channels): 2 s of 1 kHz traffic
   double idle_exit_s{0};       ///< exit after the leader reports DONE plus this grace [s]; 0 = only on signal
+  /// Release each message at the first multiple of this period at or after its arrival time
+  /// (the receivers' tick grid; they tick a phase offset after each boundary), which is exactly
+  /// the simulator's "used at the first tick >= t_s + delay". 0 = release at the exact arrival.
+  double release_grid_s{1e-3};
 };
 
 class NetShim {

@@ -1,0 +1,17 @@
+// phaselead-follower: the follower side — simulated Quanser HD² + viscoelastic wall + PD with
+// local force feedback, and the two-port R-BMFLC decomposer when configured — on a 1 kHz
+// real-time thread, talking LCM through a communication thread.
+//   phaselead-follower scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY] ...
+// Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT.
+#include "tools/station_process.hpp"
+
+int main(int argc, char** argv) {
+  using namespace phaselead::tools;
+  CLI::App app{"phaselead-follower: follower station (HD2 + wall + PD/ELFC + two-port decomposer) over LCM at 1 kHz"};
+  StationOptions opt;
+  opt.common.add_to(app);
+  app.add_option("--params", opt.params_file, "R-BMFLC parameter file (phaselead-tune output)");
+  app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]");
+  CLI11_PARSE(app, argc, argv);
+  return run_station_process(StationRole::follower, opt);
+}
