@@ -10,7 +10,6 @@ int main(int argc, char** argv) {
   CLI::App app{"phaselead-follower: follower station (HD2 + wall + PD/ELFC + two-port decomposer) over LCM at 1 kHz"};
   StationOptions opt;
   opt.common.add_to(app);
-  app.add_option("--params", opt.params_file, "R-BMFLC parameter file (phaselead-tune output)");
   app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]");
   CLI11_PARSE(app, argc, argv);
   return run_station_process(StationRole::follower, opt);

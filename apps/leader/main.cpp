@@ -11,7 +11,6 @@ int main(int argc, char** argv) {
   CLI::App app{"phaselead-leader: leader station (operator + rehab robot + compensator + M-TDPC) over LCM at 1 kHz"};
   StationOptions opt;
   opt.common.add_to(app);
-  app.add_option("--params", opt.params_file, "R-BMFLC parameter file (phaselead-tune output)");
   app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]");
   app.add_option("--abort-after-stale", opt.abort_after_stale_s,
                  "abort (exit 2) after this many seconds without fresh follower input (0: never; the "

@@ -33,7 +33,9 @@ int main(int argc, char** argv) {
   double duration = opt.duration_s;
   try {
     // The same loader as the stations: the delays and the configuration hash must agree.
-    const BilateralSimConfig cfg = load_distributed_scenario(opt.scenario, opt.duration_s, "", &scenario);
+    const sim::Scenario sc = load_distributed_scenario(opt);
+    const BilateralSimConfig& cfg = sc.bilateral;
+    scenario = sc.effective;
     params.leader_to_follower = cfg.leader_to_follower;
     params.follower_to_leader = cfg.follower_to_leader;
     params.release_grid_s = release_grid_us * 1e-6;
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
   }
   params.idle_exit_s = exit_after;
   const std::int64_t hash = config_hash(scenario, duration);
-  const std::string name = std::filesystem::path(opt.scenario).stem().string();
+  const std::string name = std::filesystem::path(opt.scenario).stem().string();  // information only
 
   try {
     LcmComm::Params cp{opt.lcm_url, opt.prefix};

@@ -1,6 +1,9 @@
 // phaselead-report: metrics of a distributed run (leader.csv + follower.csv in --log-dir), the
-// paper's figures beside ours, and optionally the in-process simulator on the same scenario and
-// seeds for comparison (--compare-sim), with a pass/fail tolerance for tests (--tolerance-pct).
+// paper's figures beside ours, and optionally the in-process simulator on the same scenario,
+// overrides and seed (--compare-sim), with pass/fail tolerances for the integration tests.
+//   phaselead-report scenarios/X.toml --log-dir DIR [--duration S] [--set k=v] [--seed N]
+//                    [--compare-sim] [--tolerance-pct P] [--tolerance-pp Q]
+// Writes DIR/report.json and DIR/distributed_samples.csv (phaselead-sim's CSV columns).
 #include <filesystem>
 #include <iostream>
 
@@ -15,59 +18,62 @@ using namespace phaselead::tools;
 
 int main(int argc, char** argv) {
   CLI::App app{"phaselead-report: metrics of a distributed run, beside the paper's and the simulator's"};
-  std::string scenario, dir = ".", params;
-  double duration = -1, warmup = 3.0, tol_pct = -1, tol_pp = -1;
+  DistributedOptions o;
+  double tol_pct = -1, tol_pp = -1;
   bool compare = false;
-  std::vector<double> paper;
-  app.add_option("scenario", scenario, "the scenario the run used")->required();
-  app.add_option("--log-dir", dir, "directory with leader.csv and follower.csv");
-  app.add_option("--duration", duration, "the --duration the run used");
-  app.add_option("--params", params, "the --params the run used");
-  app.add_option("--warmup", warmup, "metrics warm-up [s] (the before-window starts after it)");
-  app.add_flag("--compare-sim", compare, "also run phaselead-sim's simulator on the same scenario");
+  app.add_option("scenario", o.scenario, "the scenario the run used")->required();
+  app.add_option("--log-dir", o.log_dir, "directory with leader.csv and follower.csv");
+  app.add_option("--duration", o.duration_s, "the --duration the run used");
+  app.add_option("--set", o.sets, "the --set overrides the run used");
+  app.add_option("--seed", o.seed, "the --seed the run used");
+  app.add_flag("--compare-sim", compare, "also run phaselead-sim's simulator on the same scenario and seed");
   app.add_option("--tolerance-pct", tol_pct,
                  "fail (exit 5) if a force-error / activation index differs from the simulator's by more "
                  "than this many percent of the simulator's value");
   app.add_option("--tolerance-pp", tol_pp,
-                 "fail (exit 5) if a % change differs from the simulator's by more than this many points");
-  app.add_option("--paper", paper, "paper's force-error and activation % change (default: Fig. 19 at xi=1.2)")
-      ->expected(2);
+                 "fail (exit 5) if a before->after % change differs from the simulator's by more than this "
+                 "many percentage points");
   CLI11_PARSE(app, argc, argv);
-  if (paper.empty()) paper = {-40.0, -79.0};
   try {
-    toml::table raw;
-    const BilateralSimConfig cfg = load_distributed_scenario(scenario, duration, params, &raw);
+    const sim::Scenario sc = load_distributed_scenario(o);
+    const BilateralSimConfig& cfg = sc.bilateral;
     std::size_t unmatched = 0;
-    const auto dist = join_logs(dir, &unmatched);
+    const auto dist = join_logs(o.log_dir, &unmatched);
     nlohmann::json j;
-    j["distributed"] = metrics_json(dist, cfg, warmup);
+    j["scenario"] = sc.name;
+    j["distributed"] = metrics_json(dist, cfg, sc.warmup_s);
     j["unmatched_ticks"] = unmatched;
-    std::vector<BilateralSample> sim;
     if (compare) {
-      sim = run_simulation(cfg);
-      j["simulator"] = metrics_json(sim, cfg, warmup);
-      j["agreement"] = agreement_json(dist, sim);
+      const auto simr = run_simulation(cfg);
+      j["simulator"] = metrics_json(simr, cfg, sc.warmup_s);
+      j["agreement"] = agreement_json(dist, simr);
     }
-    write_samples_csv((std::filesystem::path(dir) / "distributed_samples.csv").string(), dist);
+    write_samples_csv((std::filesystem::path(o.log_dir) / "distributed_samples.csv").string(), dist);
     const auto& d = j["distributed"];
-    fmt::print("\n{:<34} {:>10} {:>12} {:>13}\n", "metric (Fig. 19 condition)", "paper", compare ? "simulator" : "", "distributed");
+    const auto paper = [&](const char* k) { auto it = sc.paper.find(k); return it == sc.paper.end() ? std::nan("") : it->second; };
+    fmt::print("\n{} — {} ({} s, compensator {} on at {:.1f} s; windows {:.1f}-{:.1f} s vs {:.1f}-{:.1f} s)\n",
+               sc.name, sc.paper_figure, cfg.duration_s, to_string(cfg.leader_station.mode), cfg.leader_station.switch_on_s,
+               d["window_before_s"][0].get<double>(), d["window_before_s"][1].get<double>(),
+               d["window_after_s"][0].get<double>(), d["window_after_s"][1].get<double>());
+    fmt::print("{:<36} {:>10} {:>12} {:>13}\n", "metric", "paper", compare ? "simulator" : "", "distributed");
     auto row = [&](const char* label, const char* key, double paper_v, const char* unit) {
       const std::string pv = std::isnan(paper_v) ? "-" : fmt::format("{:.1f}{}", paper_v, unit);
       const std::string sv = compare ? fmt::format("{:.3f}{}", j["simulator"][key].get<double>(), unit) : "";
-      fmt::print("{:<34} {:>10} {:>12} {:>13}\n", label, pv, sv, fmt::format("{:.3f}{}", d[key].get<double>(), unit));
+      fmt::print("{:<36} {:>10} {:>12} {:>13}\n", label, pv, sv, fmt::format("{:.3f}{}", d[key].get<double>(), unit));
     };
     const double nan = std::nan("");
     row("force error index, before", "force_error_before", nan, "");
     row("force error index, after", "force_error_after", nan, "");
-    row("force error change", "force_error_change_pct", paper[0], " %");
+    row("force error change (before->after)", "force_error_change_pct", paper("force_error_pct"), " %");
     row("activation index, before", "activation_before", nan, "");
     row("activation index, after", "activation_after", nan, "");
-    row("activation change", "activation_change_pct", paper[1], " %");
+    row("activation change (before->after)", "activation_change_pct", paper("activation_pct"), " %");
     row("NRMSE compensated force", "nrmse_compensated_force", nan, "");
+    if (!sc.paper_note.empty()) fmt::print("paper: {}\n", sc.paper_note);
     int rc = 0;
     if (compare) {
       const auto& a = j["agreement"];
-      fmt::print("agreement: {} common ticks, {} bit-identical, max |df_applied| {:.3g} N, rel. RMS {:.3g}\n",
+      fmt::print("agreement with the simulator: {} common ticks, {} bit-identical, max |df_applied| {:.3g} N, rel. RMS {:.3g}\n",
                  a["common_ticks"].get<std::size_t>(), a["bit_identical_ticks"].get<std::size_t>(),
                  a["max_abs_diff_f_applied_N"].get<double>(), a["rms_diff_f_applied_rel"].get<double>());
       auto rel = [&](const char* k) {
@@ -90,10 +96,11 @@ int main(int argc, char** argv) {
         for (const char* k : {"force_error_change_pp", "activation_change_pp"}) fail = fail || !(dev[k].get<double>() <= tol_pp);
       j["within_tolerance"] = !fail;
       if (tol_pct >= 0 || tol_pp >= 0)
-        fmt::print("tolerance ({} % of index, {} pp of change): {}\n", tol_pct, tol_pp, fail ? "EXCEEDED" : "ok");
+        fmt::print("tolerance vs simulator (indices within {} %, changes within {} pp): {}\n", tol_pct, tol_pp,
+                   fail ? "EXCEEDED" : "ok");
       if (fail) rc = 5;
     }
-    write_json((std::filesystem::path(dir) / "report.json").string(), j);
+    write_json((std::filesystem::path(o.log_dir) / "report.json").string(), j);
     return rc;
   } catch (const std::exception& e) {
     std::cerr << "phaselead-report: " << e.what() << "\n";

@@ -20,7 +20,16 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--cpu", cpu, "pin the real-time thread to this CPU (-1: no pinning)");
   app.add_option("--log-dir", log_dir, "directory for CSV logs and JSON statistics");
   app.add_option("--wait-timeout", wait_timeout_s, "seconds to wait for the peer before giving up");
+  app.add_option("--set", sets, "override a scenario key: section.key=value (as phaselead-sim --set)");
+  app.add_option("--seed", seed, "master seed (overrides scenario.seed, as phaselead-sim --seed)");
   app.add_flag("-q,--quiet", quiet, "less console output");
+}
+
+std::vector<std::string> DistributedOptions::overrides() const {
+  std::vector<std::string> o = sets;
+  if (seed >= 0) o.push_back("seed=" + std::to_string(seed));
+  if (duration_s > 0) o.push_back("scenario.duration_s=" + std::to_string(duration_s));
+  return o;
 }
 
 RealtimeParams DistributedOptions::realtime() const {

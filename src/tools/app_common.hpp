@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -26,8 +27,12 @@ struct DistributedOptions {
   int cpu{-1};                          ///< --cpu (pin the real-time thread)
   std::string log_dir{"."};             ///< --log-dir (CSV logs and JSON statistics)
   double wait_timeout_s{20.0};          ///< --wait-timeout: how long to wait for the peer
+  std::vector<std::string> sets;        ///< --set section.key=value (phaselead-sim's overrides)
+  std::int64_t seed{-1};                ///< --seed master seed (<0: the scenario's)
   bool quiet{false};
   void add_to(CLI::App& app);
+  /// The scenario overrides these options imply, in phaselead-sim's `--set` syntax.
+  std::vector<std::string> overrides() const;
   RealtimeParams realtime() const;      ///< throws CLI::ValidationError on a bad --rt
 };
 

@@ -92,16 +92,19 @@ int run_station_process(StationRole role, const StationOptions& opt) {
 
   BilateralSimConfig cfg;
   toml::table raw;
+  std::string scen;
   RealtimeParams rtp;
   try {
-    cfg = load_distributed_scenario(opt.common.scenario, opt.common.duration_s, opt.params_file, &raw);
+    sim::Scenario sc = load_distributed_scenario(opt.common);
+    cfg = sc.bilateral;
+    raw = sc.effective;
+    scen = sc.name;
     rtp = opt.common.realtime();
   } catch (const std::exception& e) {
     fmt::print(stderr, "phaselead-{}: {}\n", name, e.what());
     return kExitUsage;
   }
   const std::int64_t hash = config_hash(raw, cfg.duration_s);
-  const std::string scen = std::filesystem::path(opt.common.scenario).stem().string();
   const std::int64_t period_ns = std::llround(cfg.dt * 1e9);
 
   std::unique_ptr<LcmComm> comm;

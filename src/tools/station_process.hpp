@@ -5,6 +5,8 @@
 
 #include "phaselead/bilateral_sim.hpp"
 #include "tools/app_common.hpp"
+#include "tools/csv.hpp"
+#include "tools/sim_scenario.hpp"
 
 namespace phaselead::tools {
 
@@ -16,7 +18,6 @@ struct StationOptions {
   double abort_after_stale_s{0};  ///< leader: abort (exit 2) after this long stale; 0 = never
   double start_delay_s{0.5};      ///< leader: epoch = handshake + this
   double linger_s{0.3};           ///< keep heartbeating this long after the run (peers see DONE)
-  std::string params_file;        ///< --params: R-BMFLC parameter file (phaselead-tune output)
 };
 
 /// Why the phase offset: the netshim releases each message at the receivers' first tick
@@ -24,9 +25,9 @@ struct StationOptions {
 /// delay). Ticking `phase_offset_us` after the boundary gives the release + transport time to
 /// land before the tick reads its queue. The sample time stamped on messages stays the boundary.
 
-/// Loads the scenario as phaselead-sim does and applies the duration override.
-BilateralSimConfig load_distributed_scenario(const std::string& path, double duration_override_s,
-                                             const std::string& params_file, toml::table* raw = nullptr);
+/// Loads the scenario with phaselead-sim's loader and the options' overrides (--set, --seed,
+/// --duration). The configuration hash is taken over the effective table.
+sim::Scenario load_distributed_scenario(const DistributedOptions& o);
 
 /// Runs the whole process; returns the exit code (ExitCode).
 int run_station_process(StationRole role, const StationOptions& opt);
