@@ -188,3 +188,22 @@ TEST(BilateralSim, ThreeDofCompilesAndRuns) {
   EXPECT_TRUE(m.finite());
   EXPECT_GT(m.max_abs_position(), 0.01);  // it moved along the diagonal axis
 }
+
+TEST(LeaderStation, OutputLimitsClampTheCompensator) {
+  auto c = short_config(CompensatorMode::one_port, 6.0, 0.0);
+  c.leader_station.output_min = 0.0;
+  c.leader_station.output_max = 15.0;
+  BilateralSim<double, 1> sim(c);
+  double lo = 1e9, hi = -1e9;
+  while (!sim.done()) {
+    const auto& s = sim.step();
+    lo = std::min(lo, s.f_compensated);
+    hi = std::max(hi, s.f_compensated);
+  }
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 15.0);
+  LeaderStationParams bad;
+  bad.output_min = 1.0;
+  bad.output_max = 0.0;
+  EXPECT_THROW((LeaderStation<double, 1>{bad}), std::invalid_argument);
+}

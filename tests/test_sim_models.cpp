@@ -10,6 +10,10 @@ using namespace phaselead;
 using V1 = Eigen::Matrix<double, 1, 1>;
 using V3 = Eigen::Matrix<double, 3, 1>;
 
+static_assert(HapticDevice<SimulatedDevice<double, 1>>);
+static_assert(HapticDevice<SimulatedDevice<double, 3>>);
+static_assert(HapticDevice<SimulatedDevice<float, 1>>);
+
 TEST(Wall, Eq18HandComputed) {
   ViscoelasticWall<double, 1> w;
   double m = -1;

@@ -59,12 +59,18 @@ struct LeaderStationParams {
   double expected_delay_s = 0.06;   ///< [s] nominal one-way delay follower -> leader
   double stale_timeout_s = 0.05;    ///< [s] beyond expected delay before the input is stale
   double ramp_s = 0.02;             ///< [s] ramp of the reflected force to / from zero
+  /// [N] per-axis limits on the compensator output (default: none). E.g. output_min = 0 for a
+  /// unilateral contact keeps the extrapolation from inventing pulling forces -- an assumption
+  /// about the environment that the paper's compensator does not make, hence off by default.
+  double output_min = -std::numeric_limits<double>::infinity();
+  double output_max = std::numeric_limits<double>::infinity();
 
   void validate() const {
     if (!(dt > 0)) throw std::invalid_argument("leader station: dt must be > 0");
     if (!(expected_delay_s >= 0)) throw std::invalid_argument("leader station: expected_delay_s must be >= 0");
     if (!(stale_timeout_s > 0)) throw std::invalid_argument("leader station: stale_timeout_s must be > 0");
     if (!(ramp_s > 0)) throw std::invalid_argument("leader station: ramp_s must be > 0");
+    if (!(output_min <= output_max)) throw std::invalid_argument("leader station: need output_min <= output_max");
     compensator.validate();
     mtdpc.validate();
     if (std::abs(mtdpc.dt - dt) > 1e-12) throw std::invalid_argument("leader station: mtdpc.dt must equal dt");
@@ -167,6 +173,7 @@ class LeaderStation {
     else if (regen_) regen_->output(now, k.compensated);
     else k.compensated = raw_;
     if (!k.compensated.allFinite()) k.compensated = raw_;  // never propagate a NaN
+    k.compensated = k.compensated.cwiseMax(Scalar(p_.output_min)).cwiseMin(Scalar(p_.output_max));
     k.reflected = Scalar(gain_) * (k.compensator_on ? k.compensated : raw_);
     k.feedback = pc_.step(k.reflected, r.velocity, p_.stabilizer);
     k.pc = pc_.last();

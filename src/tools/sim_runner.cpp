@@ -276,7 +276,8 @@ std::string format_table(const Scenario& s, const json& j) {
     row("NRMSE compensated force (while on)", "nrmse", get(r["nrmse_compensated_force"]["while_on"]));
     o += fmt::format("  {:<44} {:>10} {:>10}\n", "M-TDPC saturations", "-", r["stabilizer"]["saturation_count"].dump());
   }
-  o += fmt::format("  {:<44} {:>10} {:>10.0f}x\n", "speed (simulated s / wall s)", "-", get(r["timing"]["realtime_factor"]));
+  if (r.contains("timing"))
+    o += fmt::format("  {:<44} {:>10} {:>10.0f}x\n", "speed (simulated s / wall s)", "-", get(r["timing"]["realtime_factor"]));
   if (!s.paper_note.empty()) o += "  paper: " + s.paper_note + "\n";
   return o;
 }

@@ -245,6 +245,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     r.str("delay_estimate", est);
     double cfg_ms = 0.0;
     r.num("configured_delay_ms", cfg_ms);
+    r.num("output_min", c.leader_station.output_min);
+    r.num("output_max", c.leader_station.output_max);
     r.finish();
     if (est == "measured") comp.delay = DelayEstimate::kMeasured;
     else if (est == "configured") comp.delay = DelayEstimate::kConfigured;

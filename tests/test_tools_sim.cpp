@@ -1,0 +1,104 @@
+// phaselead-sim scenario loading and runs (short durations).
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "tools/csv.hpp"
+#include "tools/delay_config.hpp"
+#include "tools/sim_runner.hpp"
+#include "tools/sim_scenario.hpp"
+
+using namespace phaselead;
+using namespace phaselead::tools;
+using namespace phaselead::tools::sim;
+
+namespace {
+std::string scen(const char* name) { return std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + name; }
+
+nlohmann::json strip_timing(nlohmann::json j) {
+  j["results"].erase("timing");
+  return j;
+}
+}  // namespace
+
+TEST(ToolsSim, EveryScenarioFileLoads) {
+  for (const char* f : {"bilateral_60ms_one_port.toml", "bilateral_60ms_two_port.toml", "force_velocity_80ms.toml",
+                        "fig19_triangular_one_port.toml", "fig19_triangular_two_port.toml",
+                        "unilateral_position.toml", "unilateral_xi_sweep.toml"}) {
+    EXPECT_NO_THROW(load_scenario(scen(f))) << f;
+  }
+  const Scenario s = load_scenario(scen("fig19_triangular_one_port.toml"));
+  EXPECT_EQ(s.bilateral.follower_to_leader.profile, DelayProfile::triangular);
+  EXPECT_DOUBLE_EQ(s.bilateral.follower_to_leader.tri_max_ms, 100.0);
+  EXPECT_DOUBLE_EQ(s.bilateral.leader.mass, 2.0);  // from devices.toml
+  EXPECT_DOUBLE_EQ(s.bilateral.leader_station.switch_on_s, 12.0);
+  EXPECT_DOUBLE_EQ(s.paper.at("activation_pct"), -79.0);
+}
+
+TEST(ToolsSim, OverridesAliasesAndErrors) {
+  const Scenario s = load_scenario(scen("bilateral_60ms_one_port.toml"),
+                                   {"xi=1.5", "delay_ms=80", "seed=7", "devices.leader.mass=1.5"});
+  EXPECT_DOUBLE_EQ(s.bilateral.leader_station.compensator.xi, 1.5);
+  EXPECT_DOUBLE_EQ(s.bilateral.follower_to_leader.constant_ms, 80.0);
+  EXPECT_DOUBLE_EQ(s.bilateral.leader_to_follower.constant_ms, 80.0);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.bilateral.op.intention.seed, 7u);
+  EXPECT_DOUBLE_EQ(s.bilateral.leader.mass, 1.5);
+  EXPECT_THROW(load_scenario(scen("bilateral_60ms_one_port.toml"), {"stabilizer.typo=1"}), ToolError);
+  EXPECT_THROW(load_scenario(scen("bilateral_60ms_one_port.toml"), {"compensator.mode=three_port"}), ToolError);
+  EXPECT_THROW(load_scenario(scen("bilateral_60ms_one_port.toml"), {"noequals"}), ToolError);
+  const auto ax = parse_sweep("xi=0:2:0.5");
+  EXPECT_EQ(ax.values, (std::vector<std::string>{"0", "0.5", "1", "1.5", "2"}));
+  EXPECT_EQ(parse_sweep("delay_ms=10,50").values.size(), 2u);
+  EXPECT_THROW(parse_sweep("xi=2:0:1"), ToolError);
+}
+
+TEST(ToolsSim, DeterministicSummaryAndSensibleContent) {
+  const std::vector<std::string> ov{"scenario.duration_s=4", "compensator.switch_on_s=2", "scenario.warmup_s=0.5"};
+  const Scenario s = load_scenario(scen("fig19_triangular_one_port.toml"), ov);
+  const auto full = run_scenario(s);
+  const auto a = strip_timing(full);
+  const auto b = strip_timing(run_scenario(s));
+  EXPECT_EQ(a.dump(), b.dump());
+  const auto& r = a["results"];
+  EXPECT_TRUE(r["bounded"]["finite"].get<bool>());
+  EXPECT_EQ(r["per_second"]["force_error_index"].size(), 5u);
+  EXPECT_TRUE(r.contains("paired"));
+  EXPECT_GT(r["before"]["force_error_index"].get<double>(), 0.0);
+  const std::string table = format_table(s, full);
+  EXPECT_NE(table.find("-79.0"), std::string::npos);  // the paper's number beside ours
+  const Scenario s2 = load_scenario(scen("fig19_triangular_one_port.toml"),
+                                    {"scenario.duration_s=4", "compensator.switch_on_s=2", "seed=2"});
+  EXPECT_NE(strip_timing(run_scenario(s2))["results"].dump(), a["results"].dump());
+}
+
+TEST(ToolsSim, UnilateralBeatsTheDelayAndWritesCsv) {
+  const Scenario s = load_scenario(scen("unilateral_position.toml"), {"scenario.duration_s=10"});
+  RunOutputs out;
+  out.csv = ::testing::TempDir() + "uni.csv";
+  const auto j = run_scenario(s, out);
+  const double nrmse = j["results"]["nrmse"].get<double>();
+  EXPECT_LT(nrmse, 1.0);
+  const auto csv = read_csv(out.csv);
+  EXPECT_EQ(csv.rows(), 10001u);
+  EXPECT_GE(csv.column_index("compensated"), 0);
+}
+
+TEST(ToolsSim, DelayConfigRoundTrip) {
+  DelayParams p;
+  p.profile = DelayProfile::triangular;
+  p.jitter = JitterKind::gaussian;
+  p.jitter_ms = 2.0;
+  p.loss = LossKind::gilbert_elliott;
+  p.fifo = true;
+  const auto t = delay_params_to_toml(p);
+  const DelayParams q = delay_params_from_toml(t);
+  EXPECT_EQ(q.profile, p.profile);
+  EXPECT_EQ(q.jitter, p.jitter);
+  EXPECT_EQ(q.loss, p.loss);
+  EXPECT_EQ(q.fifo, p.fifo);
+  EXPECT_DOUBLE_EQ(q.jitter_ms, 2.0);
+  toml::table bad;
+  bad.insert("profil", "constant");
+  EXPECT_THROW(delay_params_from_toml(bad), std::invalid_argument);
+}
