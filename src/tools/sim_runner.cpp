@@ -1,5 +1,6 @@
 #include "tools/sim_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -58,9 +59,27 @@ void write_weights_row(std::FILE* f, double t, const Weights& w) {
   std::fputc('\n', f);
 }
 
-struct BilateralResult {
-  json summary;
-};
+/// Lag [s] of `y` behind `x` that maximises their correlation (positive: y lags x), searched
+/// over [-0.1, 0.25] s on samples [i0, i1).
+double best_lag(const std::vector<double>& x, const std::vector<double>& y, std::size_t i0, std::size_t i1,
+                double dt) {
+  const int lo = static_cast<int>(std::lround(-0.1 / dt)), hi = static_cast<int>(std::lround(0.25 / dt));
+  double best = -1e300;
+  int arg = 0;
+  for (int k = lo; k <= hi; ++k) {
+    double sxy = 0, sxx = 0, syy = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      const long j = static_cast<long>(i) - k;  // y(t) vs x(t - k dt)
+      if (j < 0 || j >= static_cast<long>(x.size())) continue;
+      sxy += x[j] * y[i];
+      sxx += x[j] * x[j];
+      syy += y[i] * y[i];
+    }
+    const double c = (sxx > 0 && syy > 0) ? sxy / std::sqrt(sxx * syy) : -1e300;
+    if (c > best) { best = c; arg = k; }
+  }
+  return arg * dt;
+}
 
 json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const RunOutputs& out,
                         double window_switch_s, double* wall_s) {
@@ -73,12 +92,20 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
                "energy,energy_after,delay_l2f_ms,delay_f2l_ms,comp_on,saturated,stale_leader,stale_follower\n",
                csv.f);
   bool wheader = false;
+  std::vector<double> f_env, f_applied, f_reflected;  // for the lag analysis (tools code: allocation is fine)
+  const auto nticks = static_cast<std::size_t>(std::llround(cfg.duration_s / cfg.dt)) + 1;
+  f_env.reserve(nticks);
+  f_applied.reserve(nticks);
+  f_reflected.reserve(nticks);
   const auto t0 = std::chrono::steady_clock::now();
   std::int64_t n = 0;
   while (!sim.done()) {
     const BilateralSample& x = sim.step();
     m.add(x);
     if (x.t >= window_switch_s - 1e-9) nrmse_on.add(x.t, x.f_env, x.f_compensated, x.f_received);
+    f_env.push_back(x.f_env);
+    f_applied.push_back(x.f_applied);
+    f_reflected.push_back(x.compensator_on ? x.f_compensated : x.f_received);
     if (csv.f && n % out.csv_every == 0)
       std::fprintf(csv.f, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%d,%d,%d,%d\n",
                    x.t, x.intention, x.xl, x.vl, x.vl_meas, x.xf, x.vf, x.f_operator, x.f_env, x.f_received,
@@ -111,6 +138,17 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   j["change_pct"] = {
       {"force_error", num(percent_change(m.before().force_error.value(), m.after().force_error.value()))},
       {"activation", num(percent_change(m.before().activation.value(), m.after().activation.value()))}};
+  {
+    auto idx = [&](double t) {
+      return static_cast<std::size_t>(std::clamp(std::llround(t / cfg.dt), 0LL, static_cast<long long>(f_env.size())));
+    };
+    auto lags = [&](const BilateralMetrics::Window& w) {
+      return json{{"applied_ms", 1e3 * best_lag(f_env, f_applied, idx(w.t0), idx(w.t1), cfg.dt)},
+                  {"before_stabilizer_ms", 1e3 * best_lag(f_env, f_reflected, idx(w.t0), idx(w.t1), cfg.dt)}};
+    };
+    j["force_lag"] = {{"note", "lag of the leader force behind the environment force maximising their correlation"},
+                      {"before", lags(m.before())}, {"after", lags(m.after())}};
+  }
   j["per_second"] = {{"force_error_index", m.force_error_per_second()},
                      {"activation_index", m.activation_per_second()}};
   j["nrmse_compensated_force"] = {{"whole_run_after_warmup", num(m.nrmse().nrmse())},
@@ -274,6 +312,10 @@ std::string format_table(const Scenario& s, const json& j) {
       row("activation index change % (paired, same seed)", "activation_pct", get(r["paired"]["change_pct"]["activation"]));
     }
     row("NRMSE compensated force (while on)", "nrmse", get(r["nrmse_compensated_force"]["while_on"]));
+    if (r.contains("force_lag")) {
+      row("force lag before switch-on [ms] (applied)", "lag_before_ms", get(r["force_lag"]["before"]["applied_ms"]));
+      row("force lag after switch-on [ms] (applied)", "lag_after_ms", get(r["force_lag"]["after"]["applied_ms"]));
+    }
     o += fmt::format("  {:<44} {:>10} {:>10}\n", "M-TDPC saturations", "-", r["stabilizer"]["saturation_count"].dump());
   }
   if (r.contains("timing"))
@@ -368,6 +410,10 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
         }
         st["nrmse_force_on"].add(g(r["nrmse_compensated_force"]["while_on"]));
         st["saturations"].add(g(r["stabilizer"]["saturation_count"]));
+        st["lag_applied_before_ms"].add(g(r["force_lag"]["before"]["applied_ms"]));
+        st["lag_applied_after_ms"].add(g(r["force_lag"]["after"]["applied_ms"]));
+        st["lag_reflected_before_ms"].add(g(r["force_lag"]["before"]["before_stabilizer_ms"]));
+        st["lag_reflected_after_ms"].add(g(r["force_lag"]["after"]["before_stabilizer_ms"]));
       }
     }
     json row;
