@@ -9,10 +9,16 @@
 //       comm: the phaselead path: sender thread -> SPSC -> comm thread -> LCM -> comm thread
 //             (decode + validate) -> SPSC -> echo thread -> SPSC -> comm thread -> LCM -> ...
 //             The SPSC consumers poll (yielding), standing in for the 1 kHz thread's read.
+//   phaselead-latency inject --channel PHASELEAD_FOLLOWER_FORCE_DELAYED [--lcm-url URL]
+//       test helper: copies one real lcmt_follower_force seen on the channel and publishes one
+//       variant per rejection reason (junk, trailing byte, wrong dof, wrong hash, NaN, out of
+//       range, 10 s in the future, duplicate seq, unknown older instance).
 #include <sched.h>
 
 #include <atomic>
+#include <cmath>
 #include <iostream>
+#include <vector>
 #include <thread>
 
 #include <fmt/format.h>
@@ -176,6 +182,41 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
   return 0;
 }
 
+int run_inject(const std::string& channel, const std::string& url) {
+  lcm::LCM lcm(url);
+  if (!lcm.good()) throw std::runtime_error("LCM init failed for " + url);
+  struct Sniff {
+    bool got = false;
+    phaselead_lcm::lcmt_follower_force m;
+    void on(const lcm::ReceiveBuffer* rb, const std::string&) {
+      if (!got && m.decode(rb->data, 0, static_cast<int>(rb->data_size)) == static_cast<int>(rb->data_size)) got = true;
+    }
+  } sniff;
+  auto* sub = lcm.subscribe(channel, &Sniff::on, &sniff);
+  const std::int64_t until = now_utime() + 5'000'000;
+  while (!sniff.got && now_utime() < until) lcm.handleTimeout(100);
+  lcm.unsubscribe(sub);
+  if (!sniff.got) throw std::runtime_error("no message seen on " + channel);
+  const auto real = sniff.m;
+  auto pub = [&](const phaselead_lcm::lcmt_follower_force& m, bool trailing = false) {
+    std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()) + (trailing ? 1 : 0));
+    m.encode(b.data(), 0, m.getEncodedSize());
+    lcm.publish(channel, b.data(), static_cast<unsigned>(b.size()));
+  };
+  const std::uint8_t junk[7] = {9, 9, 9, 9, 9, 9, 9};
+  lcm.publish(channel, junk, sizeof(junk));                       // decode_failed
+  pub(real, true);                                                // wrong_size (trailing byte)
+  auto m = real; m.num_dof = 2; m.force = {1, 1}; m.position = {0, 0}; pub(m);  // wrong_size (dof)
+  m = real; m.config_hash ^= 1; pub(m);                           // wrong_hash
+  m = real; m.force[0] = std::nan(""); pub(m);                    // non_finite
+  m = real; m.force[0] = 1e7; pub(m);                             // out_of_range
+  m = real; m.utime += 10'000'000; m.seq += 100000; pub(m);       // future_time
+  pub(real);                                                      // seq_backwards (duplicate)
+  m = real; m.instance_id ^= 0x5a5a; m.utime -= 1000; m.seq = 0; pub(m);  // stale_instance
+  fmt::print("injected 9 bad variants of seq {} on {}\n", real.seq, channel);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -194,8 +235,13 @@ int main(int argc, char** argv) {
   pp->add_option("--count", count, "round trips (one per ms)");
   pp->add_option("--lcm-url", url, "LCM URL");
   pp->add_option("--priority", pp_prio, "SCHED_FIFO priority of the LCM threads (0: normal)");
+  std::string channel = "PHASELEAD_FOLLOWER_FORCE_DELAYED";
+  auto* inj = app.add_subcommand("inject", "test helper: publish one bad message per rejection reason");
+  inj->add_option("--channel", channel, "channel carrying lcmt_follower_force");
+  inj->add_option("--lcm-url", url, "LCM URL");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*inj) return run_inject(channel, url);
     if (*loop) {
       RealtimeParams rp;
       rp.policy = parse_realtime_policy(rt).value_or(RealtimePolicy::best_effort);

@@ -127,10 +127,11 @@ void write_samples_csv(const std::string& path, const std::vector<BilateralSampl
   // phaselead-sim's per-tick CSV columns, so apps/scripts/plot_sim.py plots it unchanged.
   std::fputs("t,intention,xl,vl,vl_meas,xf,vf,f_operator,f_env,f_received,f_compensated,f_applied,alpha,"
              "energy,energy_after,delay_l2f_ms,delay_f2l_ms,comp_on,saturated,stale_leader,stale_follower\n", f);
+  const double nan = std::nan("");  // no sample received yet (logged as -1 s)
   for (const auto& x : s)
     fmt::print(f, "{:.3f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{}\n",
                x.t, x.intention, x.xl, x.vl, x.vl_meas, x.xf, x.vf, x.f_operator, x.f_env, x.f_received, x.f_compensated,
-               x.f_applied, x.alpha, x.energy, x.energy_after, 1e3 * x.delay_l2f, 1e3 * x.delay_f2l, int(x.compensator_on),
+               x.f_applied, x.alpha, x.energy, x.energy_after, x.delay_l2f < 0 ? nan : 1e3 * x.delay_l2f, x.delay_f2l < 0 ? nan : 1e3 * x.delay_f2l, int(x.compensator_on),
                int(x.saturated), int(x.stale_leader), int(x.stale_follower));
   std::fclose(f);
 }

@@ -37,7 +37,9 @@ void write_leader_csv(const std::string& path, const std::vector<LeaderLogRow>& 
              "energy_after,delay_f2l,stale_gain,compensator_on,saturated,stale_leader,wake_latency_us\n", f);
   for (std::int64_t i = 0; i < n; ++i) {
     const auto& r = rows[static_cast<std::size_t>(i)];
-    fmt::print(f, "{},{:.3f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{:.3f}\n",
+    // 17 significant digits: the values round-trip exactly, so phaselead-report can tell
+  // bit-identical ticks from merely close ones.
+  fmt::print(f, "{},{:.3f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g},{:.6g},{},{},{},{:.3f}\n",
                r.tick, r.t, r.intention, r.xl, r.vl, r.vl_meas, r.f_operator, r.f_received, r.f_compensated,
                r.f_applied, r.alpha, r.energy, r.energy_after, std::isfinite(r.delay_f2l) ? r.delay_f2l : -1.0, r.stale_gain, int(r.compensator_on),
                int(r.saturated), int(r.stale), r.wake_latency_ns / 1000.0);
@@ -51,7 +53,7 @@ void write_follower_csv(const std::string& path, const std::vector<FollowerLogRo
   std::fputs("tick,t,xf,vf,f_env,f_env_meas,target,delay_l2f,stale_follower,wake_latency_us\n", f);
   for (std::int64_t i = 0; i < n; ++i) {
     const auto& r = rows[static_cast<std::size_t>(i)];
-    fmt::print(f, "{},{:.3f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{},{:.3f}\n", r.tick, r.t, r.xf, r.vf, r.f_env,
+    fmt::print(f, "{},{:.3f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g},{},{:.3f}\n", r.tick, r.t, r.xf, r.vf, r.f_env,
                r.f_env_meas, r.target, std::isfinite(r.delay_l2f) ? r.delay_l2f : -1.0, int(r.stale), r.wake_latency_ns / 1000.0);
   }
   std::fclose(f);

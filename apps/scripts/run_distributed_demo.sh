@@ -1,0 +1,91 @@
+#!/bin/bash
+# The distributed demo: phaselead-leader, phaselead-follower and phaselead-netshim exchanging LCM
+# messages at 1 kHz for the paper's Fig. 19 condition — triangular delay 60-100 ms at 0.5 Hz each
+# way, one-port compensator (xi = 1.2) switched on half way, M-TDPC — then the metrics table
+# (the paper's figures, the simulator's on the same seed, ours), each process's loop statistics,
+# and the plots. Builds nothing: build first (cmake --build BUILD_DIR).
+#
+#   apps/scripts/run_distributed_demo.sh [BUILD_DIR=build] [OUT_DIR=distributed_out] [SECONDS=30]
+#   (extra options for all three processes via PHASELEAD_DEMO_ARGS, e.g. "--rt off")
+#
+# As root it runs inside a private network namespace it creates (unshare -n; lo up with
+# multicast; ip route add 224.0.0.0/4 dev lo), so no LCM packet can leave the machine. Without
+# root it uses the host's loopback with ttl=0 (LCM's default here: packets stay on this host).
+set -uo pipefail
+HERE="$(cd "$(dirname "$0")" && pwd)"
+SRC="$(cd "$HERE/../.." && pwd)"
+BUILD="$(readlink -f "${1:-build}")"
+OUT="$(readlink -m "${2:-distributed_out}")"
+SECS="${3:-30}"
+SCEN="$SRC/scenarios/fig19_triangular_one_port.toml"
+HALF=$(/usr/bin/python3 -c "print($SECS/2)")
+ARGS=(--duration "$SECS" --set "compensator.switch_on_s=$HALF" --set "compensator.xi=1.2")
+EXTRA=(${PHASELEAD_DEMO_ARGS:-})
+
+for t in leader follower netshim report; do
+  [ -x "$BUILD/apps/$t/phaselead-$t" ] || { echo "missing $BUILD/apps/$t/phaselead-$t: build first (cmake --build $BUILD)"; exit 1; }
+done
+
+if [ "$(id -u)" = 0 ] && [ -z "${PHASELEAD_IN_NETNS:-}" ]; then
+  echo "== private network namespace (unshare -n): lo multicast, route 224.0.0.0/4 dev lo"
+  exec env PHASELEAD_IN_NETNS=1 unshare -n bash -c \
+    'ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo && exec "$0" "$@"' "$0" "$@"
+fi
+if [ -z "${PHASELEAD_IN_NETNS:-}" ]; then
+  echo "== not root: no private network namespace; using the host's lo with ttl=0 (needs a multicast route on lo)"
+fi
+
+mkdir -p "$OUT"
+rm -f "$OUT"/{leader,follower}.csv "$OUT"/*_stats.json "$OUT"/report.json
+echo "== $SECS s, scenario $(basename "$SCEN"), compensator on at $HALF s; logs in $OUT"
+"$BUILD/apps/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" "${EXTRA[@]}" --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 &
+SHIM=$!
+"$BUILD/apps/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" "${EXTRA[@]}" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 &
+FOL=$!
+"$BUILD/apps/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" "${EXTRA[@]}" --log-dir "$OUT" > "$OUT/leader.log" 2>&1 &
+LEA=$!
+trap 'kill -INT $LEA $FOL $SHIM 2>/dev/null' INT TERM
+wait $LEA; RL=$?
+wait $FOL; RF=$?
+wait $SHIM; RS=$?
+echo "== exit codes: leader $RL, follower $RF, netshim $RS"
+cat "$OUT/leader.log" "$OUT/follower.log" "$OUT/netshim.log" | grep -v '^$' | sed 's/^/   /'
+[ $RL = 0 ] && [ $RF = 0 ] || { echo "a station failed; see the logs above"; exit 1; }
+
+echo
+echo "== metrics (phaselead-report --compare-sim: the simulator runs the same scenario and seed)"
+"$BUILD/apps/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim
+RR=$?
+
+echo
+echo "== loop statistics (wake-up latency = wake time - absolute deadline, cyclictest's terms)"
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+print(f"{'process':<10}{'cycles':>8}{'min':>8}{'avg':>8}{'p99':>8}{'p99.9':>9}{'max':>9}{'misses':>8}{'caught-up':>10}  compute p99.9 / realtime")
+for name in ("leader", "follower"):
+    p = os.path.join(d, f"{name}_stats.json")
+    if not os.path.exists(p): continue
+    j = json.load(open(p)); l = j["loop"]; lat = l["latency_us"]
+    rt = "fully RT" if j["realtime"]["fully_realtime"] else "NOT fully RT: " + "; ".join(s["message"] for s in j["realtime"]["steps"] if not s["ok"])
+    print(f"{name:<10}{l['cycles']:>8}{lat['min']:>8.1f}{lat['avg']:>8.1f}{lat['p99']:>8.1f}{lat['p99_9']:>9.1f}{lat['max']:>9.1f}"
+          f"{l['deadline_misses']:>8}{l['caught_up_ticks']:>10}  {l['compute_us']['p99_9']:.1f} us / {rt}")
+    rej = {c: v["rejected"] for c, v in j["channels"].items()}
+    print(f"{'':<10}received {j['station']['received']}, rejected by validation {rej}, stale episodes {j['station']['stale_events']}")
+p = os.path.join(d, "netshim_stats.json")
+if os.path.exists(p):
+    j = json.load(open(p)); l = j["lateness_us"]
+    print(f"{'netshim':<10} release lateness p50 {l['p50']:.1f} p99 {l['p99']:.1f} p99.9 {l['p99_9']:.1f} max {l['max']:.1f} us; "
+          f"L->F forwarded {j['leader_to_follower']['forwarded']} lost {j['leader_to_follower']['lost_by_model']}; "
+          f"F->L forwarded {j['follower_to_leader']['forwarded']} lost {j['follower_to_leader']['lost_by_model']}")
+PY
+
+echo
+if /usr/bin/python3 -c "import matplotlib, numpy" 2>/dev/null; then
+  /usr/bin/python3 "$HERE/plot_sim.py" fig16 "$OUT/distributed_samples.csv" -o "$OUT/fig19_distributed_timeseries.png" \
+    && /usr/bin/python3 "$HERE/plot_sim.py" fig18 "$OUT/distributed_samples.csv" --switch-on "$HALF" -o "$OUT/fig18_distributed_loops.png" \
+    && echo "== plots: $OUT/fig19_distributed_timeseries.png, $OUT/fig18_distributed_loops.png"
+else
+  echo "== plots skipped: python3-numpy / python3-matplotlib not installed"
+fi
+exit $RR

@@ -1,0 +1,167 @@
+#!/bin/bash
+# Integration tests of the distributed processes (phaselead-leader, -follower, -netshim), each in
+# private network namespaces so no LCM packet leaves the machine. Exit 77 = skipped (ctest
+# SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
+#   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
+# CASE: vs_sim | two_hosts | lcm_logger | follower_killed | hash_mismatch | bad_messages
+set -uo pipefail
+BUILD="$(readlink -f "$1")"
+SRC="$(readlink -f "$2")"
+CASE="$3"
+B="$BUILD/apps"
+SCEN="$SRC/scenarios/fig19_triangular_one_port.toml"
+# Short Fig. 19 condition: 8 s, compensator on at 4 s (windows 3-4 s vs 4-5 s after a 3 s warm-up
+# would be too short: use warmup 1 s so the windows are 1-4 s and 4-7 s).
+ARGS=(--duration 8 --set compensator.switch_on_s=4 --set scenario.warmup_s=1 --seed 3)
+# Tolerance of the distributed metrics vs phaselead-sim on the same scenario and seed: indices
+# within 5 % of the simulator's value, before->after changes within 5 percentage points. (With
+# the release grid the processes usually make the simulator's computations bit for bit; the
+# tolerance absorbs messages that miss their tick under heavy load, which are counted.)
+TOL=(--tolerance-pct 5 --tolerance-pp 5)
+
+if [ "$(id -u)" != 0 ]; then
+  echo "SKIPPED: distributed integration tests need root (unshare -n / ip netns for private networks)"
+  exit 77
+fi
+for t in leader follower netshim report; do
+  [ -x "$B/$t/phaselead-$t" ] || { echo "SKIPPED: $B/$t/phaselead-$t not built"; exit 77; }
+done
+OUT="$(mktemp -d /tmp/phaselead-dist-XXXXXX)"
+NS=()
+cleanup() {
+  jobs -p | xargs -r kill 2>/dev/null
+  for n in "${NS[@]}"; do ip netns del "$n" 2>/dev/null; done
+  if [ "${KEEP:-0}" = 0 ]; then rm -rf "$OUT"; else echo "kept $OUT"; fi
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; for f in "$OUT"/*.log; do echo "--- $f"; tail -5 "$f"; done; exit 1; }
+
+# Runs a command in a fresh private netns (lo + multicast route).
+in_netns() { unshare -n bash -c 'ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo && exec "$@"' _ "$@"; }
+
+run_three() {  # all three processes in one private namespace; extra args for all in "$@"
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; shift 3
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?; wait $SH; RS=$?
+    echo "exit codes: leader $RL follower $RF netshim $RS"
+    [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" "$@"
+}
+
+case "$CASE" in
+vs_sim)
+  run_three "${ARGS[@]}" || fail "a process failed"
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "distributed run differs from phaselead-sim beyond tolerance"
+  ;;
+two_hosts)
+  # Host A (leader + netshim) and host B (follower): two namespaces joined by a veth pair,
+  # LCM udpm with ttl=1 routed over the veth. Addresses exist only inside these namespaces.
+  A=phl_a_$$; Bn=phl_b_$$
+  ip netns add $A && NS+=($A) && ip netns add $Bn && NS+=($Bn) || fail "ip netns add"
+  ip link add vA_$$ type veth peer name vB_$$ || fail "veth"
+  ip link set vA_$$ netns $A && ip link set vB_$$ netns $Bn
+  ip -n $A addr add 10.201.0.1/24 dev vA_$$ && ip -n $Bn addr add 10.201.0.2/24 dev vB_$$
+  for n in $A $Bn; do ip -n $n link set lo up; done
+  ip -n $A link set vA_$$ up multicast on && ip -n $Bn link set vB_$$ up multicast on
+  ip -n $A route add 224.0.0.0/4 dev vA_$$ && ip -n $Bn route add 224.0.0.0/4 dev vB_$$
+  URL="udpm://239.255.76.68:7668?ttl=1"
+  ip netns exec $A "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
+  ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
+  ip netns exec $A "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
+  wait $FO; RF=$?; wait $SH; RS=$?
+  echo "exit codes: leader $RL follower $RF netshim $RS"
+  [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ] || fail "a process failed"
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "two-host run differs from phaselead-sim beyond tolerance"
+  ;;
+lcm_logger)
+  command -v lcm-logger >/dev/null || { echo "SKIPPED: lcm-logger not installed"; exit 77; }
+  DEC="$BUILD/tests/test_tools_lcm_log"
+  [ -x "$DEC" ] || { echo "SKIPPED: $DEC not built"; exit 77; }
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; shift 3
+    lcm-logger --quiet "$D/run.lcmlog" > "$D/logger.log" 2>&1 & LG=$!
+    sleep 0.3
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1; RL=$?
+    wait $FO; wait $SH; kill -INT $LG; wait $LG; exit $RL' _ "$B" "$SCEN" "$OUT" --duration 3 --seed 3 || fail "run failed"
+  PHASELEAD_LCM_LOG="$OUT/run.lcmlog" "$DEC" || fail "the lcm-logger log does not decode with the generated types"
+  ;;
+follower_killed)
+  # Kill -9 the follower at ~3 s: the leader must reach its zero-force safe state within
+  # expected delay + stale timeout + ramp of the last follower sample, say so, finish its run
+  # and exit 0. A new follower then re-joins the session (resynchronisation) and the leader
+  # leaves the safe state.
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; shift 3
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D/f1" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
+    sleep 4.0; kill -9 $FO; wait $FO 2>/dev/null
+    sleep 1.5
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D/f2" > "$D/follower2.log" 2>&1 & F2=$!
+    wait $LE; RL=$?; wait $F2; RF=$?; wait $SH
+    echo "exit codes: leader $RL restarted follower $RF"
+    [ $RL = 0 ] && [ $RF = 0 ]' _ "$B" "$SCEN" "$OUT" --duration 9 --seed 3 || fail "leader or restarted follower failed"
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "safe-state checks"
+import csv, json, sys
+d = sys.argv[1]
+j = json.load(open(f"{d}/leader_stats.json"))
+eps = j["stale_episodes"]
+print("stale episodes:", eps)
+assert len(eps) >= 1, "the leader never noticed the dead follower"
+e = eps[0]
+assert e["zero_force_at_s"] is not None, "the leader never reached zero reflected force"
+rows = list(csv.DictReader(open(f"{d}/leader.csv")))
+t_stale = e["stale_at_s"]
+# the newest follower sample when the input went stale: t - measured delay of the tick before
+prev = [r for r in rows if float(r["t"]) < t_stale][-1]
+last_sample = float(prev["t"]) - float(prev["delay_f2l"])
+allowed = 0.100 + 0.050 + 0.020 + 0.005  # max expected delay + stale timeout + ramp + 5 ms
+took = e["zero_force_at_s"] - last_sample
+print(f"last follower sample at {last_sample:.3f} s, stale at {t_stale:.3f} s, zero force at {e['zero_force_at_s']:.3f} s: {took*1e3:.0f} ms (allowed {allowed*1e3:.0f} ms)")
+assert took <= allowed, "safe state too late"
+on = [r for r in rows if e["zero_force_at_s"] <= float(r["t"]) and (e["fresh_again_at_s"] is None or float(r["t"]) < e["fresh_again_at_s"])]
+assert all(float(r["stale_gain"]) == 0.0 for r in on), "reflected force not held at zero while stale"
+assert e["fresh_again_at_s"] is not None, "the restarted follower was not resynchronised"
+f2 = json.load(open(f"{d}/f2/follower_stats.json"))
+print(f"restarted follower joined at tick {f2['first_tick']}; leader fresh again at {e['fresh_again_at_s']:.3f} s")
+assert f2["first_tick"] > 0
+PY
+  ;;
+hash_mismatch)
+  # Same scenario, different xi: the configuration hashes differ and both refuse to run (exit 3).
+  in_netns bash -c '
+    B=$1; S=$2; D=$3
+    "$B/follower/phaselead-follower" "$S" --duration 2 --set compensator.xi=1.0 --wait-timeout 5 --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" --duration 2 --wait-timeout 5 --log-dir "$D" > "$D/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?
+    echo "exit codes: leader $RL follower $RF"; cat "$D/leader.log"
+    [ $RL = 3 ] && [ $RF = 3 ] && grep -q "refusing to run together" "$D/leader.log"' _ "$B" "$SCEN" "$OUT" || fail "mismatched processes did not refuse"
+  ;;
+bad_messages)
+  # A rogue publisher floods the leader's delayed force channel with bad messages during a run:
+  # all are rejected by reason and counted, none applied; the run still equals the simulator.
+  INJ="$B/latency/phaselead-latency"
+  [ -x "$INJ" ] || { echo "SKIPPED: $INJ not built"; exit 77; }
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; shift 3
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
+    sleep 2; "$B/latency/phaselead-latency" inject --channel PHASELEAD_FOLLOWER_FORCE_DELAYED > "$D/inject.log" 2>&1
+    wait $LE; RL=$?; wait $FO; wait $SH; exit $RL' _ "$B" "$SCEN" "$OUT" "${ARGS[@]}" || fail "run failed"
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "rejection counters"
+import json, sys
+c = json.load(open(f"{sys.argv[1]}/leader_stats.json"))["channels"]["PHASELEAD_FOLLOWER_FORCE_DELAYED"]
+print(c)
+for k in ("decode_failed", "wrong_size", "wrong_hash", "non_finite", "out_of_range", "future_time", "seq_backwards", "stale_instance"):
+    assert c[k] >= 1, f"no {k} rejection counted"
+PY
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "bad messages changed the run"
+  ;;
+*) echo "unknown case $CASE"; exit 2 ;;
+esac
+echo "PASS: $CASE"

@@ -1,0 +1,197 @@
+// The real 1 kHz loop bodies of phaselead-leader and phaselead-follower (LeaderRuntime /
+// FollowerRuntime ticks driven by the real PeriodicLoop, with the comm thread running and
+// messages flowing in from another thread) make no heap allocation on the real-time thread.
+// One-port and two-port. Also: the runtimes reproduce BilateralSim when fed its deliveries.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "phaselead/periodic_loop.hpp"
+#include "tools/app_common.hpp"
+#include "tools/sim_scenario.hpp"
+#include "tools/station_runtime.hpp"
+
+using namespace phaselead;
+using namespace phaselead::tools;
+
+namespace {
+
+sim::Scenario scenario(const char* file) {
+  return sim::load_scenario(std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + file, {"scenario.duration_s=2"});
+}
+
+template <class L>
+std::vector<std::uint8_t> encode(const L& m) {
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+
+void run_loop_without_allocation(const char* file) {
+  const sim::Scenario sc = scenario(file);
+  const BilateralSimConfig& cfg = sc.bilateral;
+  const bool two_port = cfg.leader_station.mode == CompensatorMode::two_port;
+  const std::int64_t hash = 42;
+  LcmComm comm({"memq://", "PHASELEAD_"});
+  auto leader = std::make_unique<LeaderRuntime<1>>(cfg, 1);
+  auto follower = std::make_unique<FollowerRuntime<1>>(cfg, 2);
+  ValidationParams vp;
+  vp.config_hash = hash;
+  vp.num_dof = 1;
+  leader->connect(comm, hash, vp);
+  follower->connect(comm, hash, vp);
+  comm.start();
+  const std::int64_t epoch = now_utime() + 20'000;
+  leader->prepare(epoch, 0);
+  follower->prepare(epoch, 0);
+
+  constexpr int kTicks = 600;
+  std::atomic<bool> stop{false}, started{false};
+  // Feeder: plays the netshim, delivering a follower message and a leader state every ms.
+  std::thread feeder([&] {
+    const int nw = cfg.leader_station.compensator.rbmflc.grid.kernel_size();
+    for (int k = 0; k < kTicks && !stop; ++k) {
+      sleep_until_ns((epoch + k * 1000) * 1000);
+      phaselead_lcm::lcmt_leader_state s;
+      s.utime = epoch + k * 1000;
+      s.seq = k;
+      s.config_hash = hash;
+      s.tick = k;
+      s.instance_id = 1;
+      s.num_dof = 1;
+      s.position = {0.01 * k * 1e-3};
+      s.velocity = {0.01};
+      auto b = encode(s);
+      comm.inject("PHASELEAD_LEADER_STATE_DELAYED", b.data(), static_cast<int>(b.size()));
+      if (two_port) {
+        phaselead_lcm::lcmt_follower_weights w;
+        w.utime = epoch + k * 1000;
+        w.seq = k;
+        w.config_hash = hash;
+        w.tick = k;
+        w.instance_id = 2;
+        w.num_dof = 1;
+        w.num_weights = nw;
+        w.weights = {std::vector<double>(static_cast<std::size_t>(nw), 0.01)};
+        w.force = {1.0};
+        b = encode(w);
+        comm.inject("PHASELEAD_FOLLOWER_WEIGHTS_DELAYED", b.data(), static_cast<int>(b.size()));
+      } else {
+        phaselead_lcm::lcmt_follower_force f;
+        f.utime = epoch + k * 1000;
+        f.seq = k;
+        f.config_hash = hash;
+        f.tick = k;
+        f.instance_id = 2;
+        f.num_dof = 1;
+        f.force = {1.0 + 0.001 * k};
+        f.position = {0.2};
+        b = encode(f);
+        comm.inject("PHASELEAD_FOLLOWER_FORCE_DELAYED", b.data(), static_cast<int>(b.size()));
+      }
+    }
+  });
+  std::int64_t allocations = -1;
+  std::thread rt([&] {
+    auto stats = std::make_unique<LoopStatistics>(1'000'000);
+    PeriodicLoopParams lp;
+    lp.start_ns = epoch * 1000 + 300'000;
+    lp.max_ticks = kTicks;
+    PeriodicLoop loop(lp);
+    const std::int64_t before = phaselead::testing::thread_allocation_count();
+    loop.run(
+        [&](const TickInfo& ti) noexcept {
+          for (std::uint64_t k = ti.skipped_before; k > 0; --k) {
+            leader->tick(static_cast<std::int64_t>(ti.index - k));
+            follower->tick(static_cast<std::int64_t>(ti.index - k));
+          }
+          leader->tick(static_cast<std::int64_t>(ti.index), ti.wake_ns - ti.deadline_ns);
+          follower->tick(static_cast<std::int64_t>(ti.index), ti.wake_ns - ti.deadline_ns);
+        },
+        stop, *stats);
+    allocations = phaselead::testing::thread_allocation_count() - before;
+  });
+  rt.join();
+  stop = true;
+  feeder.join();
+  comm.stop();
+  EXPECT_EQ(allocations, 0) << "the 1 kHz thread allocated (" << file << ")";
+  EXPECT_GT(leader->station().counters().received, 100u);
+  EXPECT_GT(follower->station().counters().received, 100u);
+  EXPECT_EQ(leader->logged(), kTicks);
+  EXPECT_GT(comm.published(), 2u * 100u);  // both runtimes' outbound messages went out
+}
+
+}  // namespace
+
+TEST(StationRuntime, OnePortLoopBodyDoesNotAllocate) { run_loop_without_allocation("fig19_triangular_one_port.toml"); }
+TEST(StationRuntime, TwoPortLoopBodyDoesNotAllocate) { run_loop_without_allocation("fig19_triangular_two_port.toml"); }
+
+// Fed exactly the simulator's deliveries (messages sent at tick k with the sim's delays arrive
+// at the first tick >= t_s + delay), the two runtimes reproduce BilateralSim bit for bit.
+TEST(StationRuntime, ReproducesTheSimulator) {
+  const sim::Scenario sc = scenario("fig19_triangular_one_port.toml");
+  const BilateralSimConfig& cfg = sc.bilateral;
+  BilateralSim<double, 1> ref(cfg);
+  LeaderRuntime<1> leader(cfg, 1);
+  FollowerRuntime<1> follower(cfg, 2);
+  LcmComm comm({"memq://", "PHASELEAD_"});
+  ValidationParams vp;
+  vp.config_hash = 7;
+  vp.num_dof = 1;
+  vp.future_tolerance_us = 1'000'000'000;
+  leader.connect(comm, 7, vp);
+  follower.connect(comm, 7, vp);
+  leader.prepare(0, 0);
+  follower.prepare(0, 0);
+  // Network of the simulator, carrying what the runtimes send (read back from their logs would
+  // lose bits, so re-encode from the stations' outputs).
+  SimulatedChannel<phaselead_lcm::lcmt_leader_state> l2f(cfg.leader_to_follower, 4096);
+  SimulatedChannel<phaselead_lcm::lcmt_follower_force> f2l(cfg.follower_to_leader, 4096);
+  std::int64_t same = 0, n = 0;
+  while (!ref.done()) {
+    const BilateralSample& s = ref.step();
+    const double t = static_cast<double>(n) * cfg.dt;
+    l2f.deliver(t + 1e-9, [&](const phaselead_lcm::lcmt_leader_state& m, double) {
+      auto b = encode(m);
+      comm.inject("PHASELEAD_LEADER_STATE_DELAYED", b.data(), static_cast<int>(b.size()));
+    });
+    f2l.deliver(t + 1e-9, [&](const phaselead_lcm::lcmt_follower_force& m, double) {
+      auto b = encode(m);
+      comm.inject("PHASELEAD_FOLLOWER_FORCE_DELAYED", b.data(), static_cast<int>(b.size()));
+    });
+    leader.tick(n);
+    follower.tick(n);
+    const auto& lr = leader.log()[static_cast<std::size_t>(n)];
+    const auto& fr = follower.log()[static_cast<std::size_t>(n)];
+    if (lr.f_applied == s.f_applied && lr.xl == s.xl && fr.xf == s.xf && fr.f_env == s.f_env) ++same;
+    // What the runtimes sent this tick, as the comm thread would publish it.
+    const auto& ls = leader.station().last().state;
+    phaselead_lcm::lcmt_leader_state lm;
+    lm.utime = ls.utime;
+    lm.seq = n;
+    lm.config_hash = 7;
+    lm.tick = n;
+    lm.instance_id = 1;
+    lm.num_dof = 1;
+    lm.position = {ls.position[0]};
+    lm.velocity = {ls.velocity[0]};
+    l2f.send(lm, t);
+    const auto& ff = follower.station().last().force_msg;
+    phaselead_lcm::lcmt_follower_force fm;
+    fm.utime = ff.utime;
+    fm.seq = n;
+    fm.config_hash = 7;
+    fm.tick = n;
+    fm.instance_id = 2;
+    fm.num_dof = 1;
+    fm.force = {ff.force[0]};
+    fm.position = {ff.position[0]};
+    f2l.send(fm, t);
+    ++n;
+  }
+  EXPECT_EQ(same, n) << "ticks identical to BilateralSim";
+}
