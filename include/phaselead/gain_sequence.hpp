@@ -16,8 +16,10 @@
 //                    rounding never accumulates.
 //  - kPeriodicTable: O(N), uniform update times, commensurate grid (SPEC §2): one converged period of
 //                    the literal gains is tabulated at construction and indexed by n mod P.
-// The fast modes run the literal update through the start-up transient and switch over once
-// ‖K_n − Q K_{n−1}‖ ≤ steady_tolerance ‖K_n‖, a test that needs no knowledge of the steady state.
+// The fast modes run the recursive update (solved to rounding level) through the start-up
+// transient and switch over once ‖K_n − Q K_{n−1}‖ ≤ steady_tolerance ‖K_n‖, a test that needs no
+// knowledge of the steady state.
+#include <algorithm>
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <chrono>
@@ -133,6 +135,11 @@ class GainSequence {
     rot_sin_ = HalfVector::Zero(l);
     rot_cos_ = HalfVector::Zero(l);
     if (p_.update == GainUpdate::kPeriodicTable) table_ = PeriodicGainTable<Scalar, L>::shared(p_);
+    // The preconditioner must not go stale within the correlation memory 1/(1−λ): refresh it at
+    // least every tenth of a memory (and at most every cg_refactor_interval updates).
+    const double memory = p_.lambda < 1.0 ? 1.0 / (1.0 - p_.lambda) : 1e12;
+    refactor_interval_ = static_cast<std::int64_t>(
+        std::clamp(std::floor(0.1 * memory), 1.0, static_cast<double>(p_.cg_refactor_interval)));
     reset();
   }
 
@@ -212,10 +219,10 @@ class GainSequence {
   // R + δI refreshed every cg_refactor_interval updates (one O(N³) factorisation amortised over
   // the interval: O(N²) per update on average); R drifts little within an interval, so a couple of
   // iterations reach the tolerance, whatever the timing.
-  void recursive(double h, bool first) noexcept {
+  void recursive(double h, bool first, bool transient = false) noexcept {
     update_correlation();
     const Scalar delta = Scalar(p_.delta);
-    if (steps_ % p_.cg_refactor_interval == 0) {
+    if (steps_ % refactor_interval_ == 0) {
       a_ = r_;
       a_.diagonal().array() += delta;
       llt_.compute(a_);
@@ -226,10 +233,16 @@ class GainSequence {
     if (!first) rotate(h, k_);  // warm start: exact in the steady state with uniform timing
     res_.noalias() = x_ - r_ * k_;
     res_ -= delta * k_;
-    const Scalar stop = Scalar(p_.cg_tolerance) * x_.norm();
-    if (res_.norm() <= stop) return;
+    // In the fast modes' transient, solve to rounding level so the steady test below compares
+    // the rotated gain with the exact one, as the literal update would.
+    const Scalar stop = Scalar(transient ? 1e-3 * steady_tolerance() : p_.cg_tolerance) * x_.norm();
+    if (!transient && res_.norm() <= stop) return;
     z_ = res_;
-    llt_.solveInPlace(z_);
+    llt_.solveInPlace(z_);  // ≈ (R + δI)⁻¹ r = K_exact − Q K_prev
+    if (transient && static_cast<double>(z_.norm()) <= steady_tolerance() * static_cast<double>(k_.norm())) {
+      steady_ = true;  // the rotated gain is the gain: the start-up transient has decayed
+      return;
+    }
     dir_ = z_;
     Scalar rz = res_.dot(z_);
     for (int it = 0; it < p_.cg_max_iterations; ++it) {
@@ -250,16 +263,10 @@ class GainSequence {
 
   void fast(double t, double h, bool first) noexcept {
     if (!steady_) {
-      z_ = k_;  // previous gain
-      literal();
-      if (!first) {
-        rotate(h, z_);
-        const double rel = static_cast<double>((k_ - z_).norm()) / std::max(1e-300, static_cast<double>(k_.norm()));
-        if (rel <= steady_tolerance()) {
-          steady_ = true;
-          k_anchor_ = k_;
-          t_anchor_ = t;
-        }
+      recursive(h, first, /*transient=*/true);
+      if (steady_) {
+        k_anchor_ = k_;
+        t_anchor_ = t;
       }
       return;
     }
@@ -280,7 +287,7 @@ class GainSequence {
   HalfVector rot_sin_, rot_cos_;
   std::shared_ptr<const PeriodicGainTable<Scalar, L>> table_;
   double t_prev_ = 0.0, t_anchor_ = 0.0;
-  std::int64_t steps_ = 0, irregular_ = 0, cg_iterations_ = 0;
+  std::int64_t steps_ = 0, irregular_ = 0, cg_iterations_ = 0, refactor_interval_ = 1;
   bool steady_ = false;
 };
 
