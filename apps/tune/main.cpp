@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <sys/resource.h>
 #include <filesystem>
 #include <fstream>
@@ -831,6 +832,7 @@ int main(int argc, char** argv) {
                "quick study: f_max 2:4:1, delays 50:150:50, 8 starts x 30 evals, 3 x 12 s training, 4 x 12 s held-out");
   CLI11_PARSE(app, argc, argv);
 
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible when redirected
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
   Context c;

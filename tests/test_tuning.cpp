@@ -1,0 +1,175 @@
+// Batch evaluation for tuning (tuning.hpp): closed-form steady gain, batch == one-by-one, steady vs
+// literal start.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "compare.hpp"
+#include "phaselead/baseline_predictors.hpp"
+#include "phaselead/offline.hpp"
+#include "phaselead/reaching_trajectory.hpp"
+#include "phaselead/tuning.hpp"
+
+using namespace phaselead;
+using phaselead::testing::CompareMatrices;
+
+namespace {
+SignalBatch reaching(int signals, double seconds, std::uint64_t seed0 = 11) {
+  SignalBatch b;
+  b.dt = 1e-3;
+  b.warmup_s = 1.0;
+  const int n = static_cast<int>(seconds / b.dt);
+  b.y.resize(n, signals);
+  for (int j = 0; j < signals; ++j) {
+    ReachingParams p;
+    p.seed = seed0 + static_cast<std::uint64_t>(j);
+    ReachingTrajectory tr(p);
+    std::mt19937_64 rng(p.seed);
+    std::normal_distribution<double> nz(0.0, 2e-4);
+    for (int i = 0; i < n; ++i) b.y(i, j) = tr.at(i * b.dt).position + nz(rng);
+  }
+  return b;
+}
+RbmflcParams params(double f_max, double tau_a, double tau_l, double delta) {
+  RbmflcParams p;
+  p.grid = {0.1, f_max, 0.1};
+  p.alpha = factor_from_time_constant(tau_a, 1e-3);
+  p.lambda = factor_from_time_constant(tau_l, 1e-3);
+  p.delta = delta;
+  p.update = GainUpdate::kRotating;
+  return p;
+}
+}  // namespace
+
+TEST(Tuning, TimeConstantRoundTrip) {
+  EXPECT_NEAR(time_constant_from_factor(factor_from_time_constant(0.37, 1e-3), 1e-3), 0.37, 1e-12);
+  // The paper's γ = 50 updates with ρ = 0.40: τ = 50 / ln(1/0.4) updates.
+  EXPECT_NEAR(time_constant_from_factor(std::pow(0.40, 1.0 / 50), 1.0), 50.0 / std::log(1 / 0.4), 1e-9);
+}
+
+TEST(Tuning, SteadyCorrelationEqualsBruteForceSum) {
+  const HarmonicGrid g{0.5, 2.0, 0.5};
+  const double lambda = 0.97, dt = 1e-2;
+  HarmonicBasis<double> basis(g);
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(g.kernel_size(), g.kernel_size());
+  Eigen::VectorXd x(g.kernel_size());
+  double w = 1.0;
+  for (int j = 0; j < 3000; ++j, w *= lambda) {
+    basis.evaluate(-j * dt, x);
+    s += w * x * x.transpose();
+  }
+  EXPECT_TRUE(CompareMatrices(steady_correlation(g, lambda, dt), s, 1e-9));
+}
+
+TEST(Tuning, SteadyGainEqualsLibraryGainOnceConverged) {
+  // The literal update's gain after the transient, rotated back to t = 0, is the closed form.
+  const HarmonicGrid g{0.1, 2.0, 0.1};
+  GainParams gp;
+  gp.grid = g;
+  gp.lambda = factor_from_time_constant(0.05, 1e-3);
+  gp.delta = 0.01;
+  gp.update = GainUpdate::kReference;
+  GainSequence<double> seq(gp);
+  const int n = 3000;  // λ^3000 ~ e^-60
+  for (int k = 0; k <= n; ++k) seq.step(k * 1e-3);
+  const Eigen::VectorXd k0 = steady_gain(g, gp.lambda, gp.delta, 1e-3);
+  // Rotate K̃ forward by t_n.
+  HarmonicBasis<double> basis(g);
+  Eigen::VectorXd sn(g.harmonics()), cs(g.harmonics()), kn = k0;
+  basis.rotation(n * 1e-3, sn, cs);
+  for (int q = 0; q < g.harmonics(); ++q) {
+    const double s = k0[1 + q], c = k0[1 + g.harmonics() + q];
+    kn[1 + q] = s * cs[q] + c * sn[q];
+    kn[1 + g.harmonics() + q] = c * cs[q] - s * sn[q];
+  }
+  EXPECT_TRUE(CompareMatrices(seq.gain(), kn, 1e-9 * k0.norm()));
+}
+
+TEST(Tuning, ExactBatchEqualsOnePortOneByOne) {
+  // Batch (one gain sequence, M weight columns, every readout from one pass) == the one-port
+  // compensator run signal by signal through the offline definition.
+  const SignalBatch b = reaching(3, 6.0);
+  const RbmflcParams p = params(2.0, 0.4, 0.2, 0.1);
+  const std::vector<Readout> ro{{50, 1.0}, {100, 1.2}, {0, 1.0}};
+  const BatchScore s = exact_one_port_batch(p, b, ro);
+  std::vector<double> t(static_cast<std::size_t>(b.samples()));
+  for (int n = 0; n < b.samples(); ++n) t[static_cast<std::size_t>(n)] = n * b.dt;
+  for (std::size_t r = 0; r < ro.size(); ++r)
+    for (int j = 0; j < b.signals(); ++j) {
+      CompensatorParams cp;
+      cp.rbmflc = p;
+      cp.xi = ro[r].xi;
+      OnePortCompensator<double> c(cp);
+      std::vector<double> y(b.y.col(j).data(), b.y.col(j).data() + b.samples());
+      const auto acc = score(t, y, run_one_port_offline(c, t, y, ro[r].delay), ro[r].delay, b.warmup_s);
+      const auto& e = s.sums[r][static_cast<std::size_t>(j)];
+      EXPECT_EQ(e.count, acc.count());
+      if (ro[r].delay == 0) continue;  // no delayed error at zero delay: NaN both ways
+      EXPECT_NEAR(e.nrmse(), acc.nrmse(), 1e-10 * acc.nrmse()) << "readout " << r << " signal " << j;
+      EXPECT_NEAR(e.rmse(), acc.rmse_compensated(), 1e-12);
+    }
+}
+
+TEST(Tuning, TwoPortEqualsOnePortOfflineAtConstantDelay) {
+  const SignalBatch b = reaching(1, 5.0);
+  CompensatorParams cp;
+  cp.rbmflc = params(3.0, 0.5, 0.05, 0.01);
+  cp.xi = 1.0;
+  std::vector<double> t(static_cast<std::size_t>(b.samples()));
+  for (int n = 0; n < b.samples(); ++n) t[static_cast<std::size_t>(n)] = n * b.dt;
+  std::vector<double> y(b.y.data(), b.y.data() + b.samples());
+  const auto two = score(t, y, run_two_port_offline(cp, t, y, 80), 80, b.warmup_s);
+  const BatchScore s = exact_one_port_batch(cp.rbmflc, b, {{80, 1.0}});
+  EXPECT_NEAR(s.sums[0][0].nrmse(), two.nrmse(), 1e-10);
+}
+
+TEST(Tuning, SteadyBatchEqualsSteadyOneByOne) {
+  const SignalBatch b = reaching(4, 5.0);
+  const HarmonicGrid g{0.1, 2.5, 0.1};
+  SteadyOnePortBatch all(g, b);
+  const std::vector<Readout> ro{{60, 1.0}, {120, 1.3}};
+  const BatchScore s = all.evaluate(0.999, 0.98, 0.01, ro);
+  for (int j = 0; j < b.signals(); ++j) {
+    const SignalBatch one = b.column(j);
+    SteadyOnePortBatch e(g, one);
+    const BatchScore s1 = e.evaluate(0.999, 0.98, 0.01, ro);
+    for (std::size_t r = 0; r < ro.size(); ++r) {
+      EXPECT_EQ(s1.sums[r][0].comp, s.sums[r][static_cast<std::size_t>(j)].comp);
+      EXPECT_EQ(s1.sums[r][0].count, s.sums[r][static_cast<std::size_t>(j)].count);
+    }
+  }
+}
+
+TEST(Tuning, SteadyStartMatchesLiteralStartAfterTheTransient) {
+  // Short correlation memory: the literal R transient (~λⁿ) is over long before the warm-up ends.
+  const SignalBatch b = reaching(2, 8.0);
+  const RbmflcParams p = params(3.0, 2.0, 0.02, 0.001);
+  const std::vector<Readout> ro{{100, 1.0}, {50, 1.2}};
+  const BatchScore ex = exact_one_port_batch(p, b, ro);
+  SteadyOnePortBatch st(p.grid, b);
+  const BatchScore sb = st.evaluate(p.alpha, p.lambda, p.delta, ro);
+  for (std::size_t r = 0; r < ro.size(); ++r) EXPECT_NEAR(sb.mean_nc(r), ex.mean_nc(r), 1e-3 * ex.mean_nc(r));
+  // A 0.5 s memory: close (the report quotes both), not equal.
+  const RbmflcParams q = params(3.0, 0.55, 0.44, 0.1);
+  const BatchScore ex2 = exact_one_port_batch(q, b, ro);
+  const BatchScore sb2 = st.evaluate(q.alpha, q.lambda, q.delta, ro);
+  for (std::size_t r = 0; r < ro.size(); ++r) EXPECT_NEAR(sb2.mean_nc(r), ex2.mean_nc(r), 0.05 * ex2.mean_nc(r));
+}
+
+TEST(Tuning, PredictorBatchEqualsOneByOne) {
+  const SignalBatch b = reaching(3, 5.0);
+  LinearExtrapolationParams lp;
+  lp.velocity_cutoff_hz = 7.0;
+  LinearExtrapolation<double, Eigen::Dynamic> batch(lp, b.signals());
+  const auto sums = predictor_batch(batch, b, 70);
+  std::vector<double> t(static_cast<std::size_t>(b.samples()));
+  for (int n = 0; n < b.samples(); ++n) t[static_cast<std::size_t>(n)] = n * b.dt;
+  for (int j = 0; j < b.signals(); ++j) {
+    LinearExtrapolation<double> one(lp);
+    std::vector<double> y(b.y.col(j).data(), b.y.col(j).data() + b.samples());
+    const auto acc = score(t, y, run_one_port_offline(one, t, y, 70), 70, b.warmup_s);
+    EXPECT_NEAR(sums[static_cast<std::size_t>(j)].nrmse(), acc.nrmse(), 1e-12);
+    EXPECT_EQ(sums[static_cast<std::size_t>(j)].count, acc.count());
+  }
+}
