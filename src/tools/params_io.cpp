@@ -12,11 +12,24 @@
 
 namespace phaselead::tools {
 
-const char* preset_names() { return "default, paper"; }
+const char* preset_names() { return "default (= tuned), tuned, hand, paper"; }
 
 CompensatorParams preset(const std::string& name, double sample_dt) {
   CompensatorParams p;
-  if (name == "default") {
+  if (name == "default" || name == "tuned") {
+    // phaselead-tune (issue 5; scenarios/params/tuned.toml, `phaselead-tune --out out/tune`):
+    // f_max minimised the ANC (eq. 15) over f_max 1..5 Hz x delay 50..150 ms; alpha, lambda, delta
+    // minimise the mean NC over those delays, 40 seeded NLopt BOBYQA starts, 6 reaching signals x
+    // 20 s at 1 kHz; xi from the xi sweep at 100 ms. Memory form (eq. 11), so the factors are
+    // right at any sample rate: tau_alpha = 8.6 s, tau_lambda = 21 ms (factor = e^(-dt/tau)).
+    p.rbmflc = RbmflcParams::defaults();
+    p.rbmflc.grid = {0.1, 1.5, 0.1};
+    p.rbmflc.alpha = forgetting_from_memory(0.94380606064779027, 0.5, sample_dt);
+    p.rbmflc.lambda = forgetting_from_memory(6.2078413697535925e-11, 0.5, sample_dt);
+    p.rbmflc.delta = 1e-4;  // the search's lower bound: keeps R + deltaI well conditioned
+    p.xi = 1.0;
+  } else if (name == "hand") {
+    // The earlier hand-picked default (coarse sweep): rho 0.32/0.40 over 0.5 s at 1 kHz, delta 0.1.
     p.rbmflc = RbmflcParams::defaults();
     p.xi = 1.2;
   } else if (name == "paper") {

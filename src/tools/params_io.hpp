@@ -3,7 +3,7 @@
 // phaselead-compensate, phaselead-sim, the leader and the follower load with --params).
 //
 //   [rbmflc]
-//   preset = "default"        # base values: "default" (tuned for 1 kHz), "paper" (literal)
+//   preset = "default"        # base values: "default" (= "tuned", phaselead-tune), "hand", "paper" (literal)
 //   f_min = 0.1               # [Hz]
 //   f_max = 3.0               # [Hz]
 //   df = 0.1                  # [Hz]
@@ -28,7 +28,8 @@ class table;
 
 namespace phaselead::tools {
 
-/// Named base parameters: "default", "paper". Throws ToolError for an unknown name.
+/// Named base parameters: "default" (= "tuned", from phaselead-tune), "tuned", "hand" (the earlier
+/// hand-picked default), "paper". Throws ToolError for an unknown name.
 CompensatorParams preset(const std::string& name, double sample_dt);
 /// Names accepted by preset().
 const char* preset_names();
