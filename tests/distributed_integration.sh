@@ -119,7 +119,8 @@ t_stale = e["stale_at_s"]
 # the newest follower sample when the input went stale: t - measured delay of the tick before
 prev = [r for r in rows if float(r["t"]) < t_stale][-1]
 last_sample = float(prev["t"]) - float(prev["delay_f2l"])
-allowed = 0.100 + 0.050 + 0.020 + 0.005  # max expected delay + stale timeout + ramp + 5 ms
+sf = j["safety"]
+allowed = sf["expected_delay_s"] + sf["stale_timeout_s"] + sf["ramp_s"] + 0.005  # + 5 ms
 took = e["zero_force_at_s"] - last_sample
 print(f"last follower sample at {last_sample:.3f} s, stale at {t_stale:.3f} s, zero force at {e['zero_force_at_s']:.3f} s: {took*1e3:.0f} ms (allowed {allowed*1e3:.0f} ms)")
 assert took <= allowed, "safe state too late"

@@ -8,7 +8,8 @@
 //       raw:  LCM handle() threads publish/echo directly (the reference).
 //       comm: the phaselead path: sender thread -> SPSC -> comm thread -> LCM -> comm thread
 //             (decode + validate) -> SPSC -> echo thread -> SPSC -> comm thread -> LCM -> ...
-//             The SPSC consumers poll (yielding), standing in for the 1 kHz thread's read.
+//             The SPSC consumers block on the comm thread's receive eventfd (SCHED_FIFO one
+//             below the comm threads), standing in for the 1 kHz thread's read.
 //   phaselead-latency inject --channel PHASELEAD_FOLLOWER_FORCE_DELAYED [--lcm-url URL]
 //       test helper: copies one real lcmt_follower_force seen on the channel and publishes one
 //       variant per rejection reason (junk, trailing byte, wrong dof, wrong hash, NaN, out of
@@ -134,19 +135,24 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
     cb.subscribe("PP_PING", vp, b_in);
     cb.add_outbound<phaselead_lcm::lcmt_leader_state>("PP_PONG", 1, b_out);
     ca.subscribe("PP_PONG", vp, a_in);
+    ca.enable_receive_fd();
+    cb.enable_receive_fd();
     ca.start();
     cb.start();
+    // The two "real-time threads" poll their SPSC queues at SCHED_FIFO one below the comm threads
+    // (which therefore preempt them at once), as the 1 kHz thread sits above everything else.
     std::thread echo([&] {  // B's "1 kHz thread": pops, echoes
+      set_fifo(prio > 1 ? prio - 1 : 0);
       WireLeaderState m;
       while (!stop.load(std::memory_order_relaxed)) {
-        if (b_in.try_pop(m)) {
+        while (b_in.try_pop(m)) {
           b_out.try_push(m);
           cb.notify();
-        } else {
-          sched_yield();
         }
+        cb.wait_receive(10'000'000);
       }
     });
+    set_fifo(prio > 1 ? prio - 1 : 0);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::int64_t next = monotonic_ns();
     WireLeaderState m{}, r{};
@@ -166,7 +172,7 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
         if (a_in.try_pop(r)) {
           if (r.h.seq == k) { ok = true; break; }
         } else {
-          sched_yield();
+          ca.wait_receive(1'000'000);
         }
       }
       if (ok) rtt->record(monotonic_ns() - t0);

@@ -6,6 +6,7 @@
 // Writes DIR/report.json and DIR/distributed_samples.csv (phaselead-sim's CSV columns).
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   DistributedOptions o;
   double tol_pct = -1, tol_pp = -1;
   bool compare = false;
+  std::string baseline_dir;
   app.add_option("scenario", o.scenario, "the scenario the run used")->required();
   app.add_option("--log-dir", o.log_dir, "directory with leader.csv and follower.csv");
   app.add_option("--duration", o.duration_s, "the --duration the run used");
@@ -33,6 +35,9 @@ int main(int argc, char** argv) {
   app.add_option("--tolerance-pp", tol_pp,
                  "fail (exit 5) if a before->after % change differs from the simulator's by more than this "
                  "many percentage points");
+  app.add_option("--baseline-dir", baseline_dir,
+                 "logs of a second run, same seed, compensator never switched on: adds phaselead-sim's "
+                 "paired comparison (same after-window)");
   CLI11_PARSE(app, argc, argv);
   try {
     const sim::Scenario sc = load_distributed_scenario(o);
@@ -43,10 +48,22 @@ int main(int argc, char** argv) {
     j["scenario"] = sc.name;
     j["distributed"] = metrics_json(dist, cfg, sc.warmup_s);
     j["unmatched_ticks"] = unmatched;
+    const double t_on = cfg.leader_station.switch_on_s;
     if (compare) {
       const auto simr = run_simulation(cfg);
       j["simulator"] = metrics_json(simr, cfg, sc.warmup_s);
       j["agreement"] = agreement_json(dist, simr);
+    }
+    if (!baseline_dir.empty()) {
+      const auto base = join_logs(baseline_dir);
+      j["distributed_baseline"] = metrics_json(base, cfg, sc.warmup_s, t_on);
+      j["distributed"]["paired"] = paired_json(j["distributed"], j["distributed_baseline"]);
+      if (compare) {
+        BilateralSimConfig off = cfg;
+        off.leader_station.switch_on_s = std::numeric_limits<double>::infinity();
+        j["simulator_baseline"] = metrics_json(run_simulation(off), cfg, sc.warmup_s, t_on);
+        j["simulator"]["paired"] = paired_json(j["simulator"], j["simulator_baseline"]);
+      }
     }
     write_samples_csv((std::filesystem::path(o.log_dir) / "distributed_samples.csv").string(), dist);
     const auto& d = j["distributed"];
@@ -68,6 +85,15 @@ int main(int argc, char** argv) {
     row("activation index, before", "activation_before", nan, "");
     row("activation index, after", "activation_after", nan, "");
     row("activation change (before->after)", "activation_change_pct", paper("activation_pct"), " %");
+    if (d.contains("paired")) {
+      auto prow = [&](const char* label, const char* key, double paper_v) {
+        const std::string sv = compare ? fmt::format("{:.3f} %", j["simulator"]["paired"][key].get<double>()) : "";
+        fmt::print("{:<36} {:>10} {:>12} {:>13}\n", label, fmt::format("{:.1f} %", paper_v), sv,
+                   fmt::format("{:.3f} %", d["paired"][key].get<double>()));
+      };
+      prow("force error change (paired, same seed)", "force_error_change_pct", paper("force_error_pct"));
+      prow("activation change (paired, same seed)", "activation_change_pct", paper("activation_pct"));
+    }
     row("NRMSE compensated force", "nrmse_compensated_force", nan, "");
     if (!sc.paper_note.empty()) fmt::print("paper: {}\n", sc.paper_note);
     int rc = 0;

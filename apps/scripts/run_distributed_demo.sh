@@ -3,7 +3,9 @@
 # messages at 1 kHz for the paper's Fig. 19 condition — triangular delay 60-100 ms at 0.5 Hz each
 # way, one-port compensator (xi = 1.2) switched on half way, M-TDPC — then the metrics table
 # (the paper's figures, the simulator's on the same seed, ours), each process's loop statistics,
-# and the plots. Builds nothing: build first (cmake --build BUILD_DIR).
+# and the plots. A second run with the same seed and the compensator never switched on gives
+# phaselead-sim's paired comparison (skip it with PHASELEAD_DEMO_NO_BASELINE=1).
+# Builds nothing: build first (cmake --build BUILD_DIR).
 #
 #   apps/scripts/run_distributed_demo.sh [BUILD_DIR=build] [OUT_DIR=distributed_out] [SECONDS=30]
 #   (extra options for all three processes via PHASELEAD_DEMO_ARGS, e.g. "--rt off")
@@ -35,26 +37,39 @@ if [ -z "${PHASELEAD_IN_NETNS:-}" ]; then
   echo "== not root: no private network namespace; using the host's lo with ttl=0 (needs a multicast route on lo)"
 fi
 
-mkdir -p "$OUT"
-rm -f "$OUT"/{leader,follower}.csv "$OUT"/*_stats.json "$OUT"/report.json
-echo "== $SECS s, scenario $(basename "$SCEN"), compensator on at $HALF s; logs in $OUT"
-"$BUILD/apps/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" "${EXTRA[@]}" --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 &
-SHIM=$!
-"$BUILD/apps/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" "${EXTRA[@]}" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 &
-FOL=$!
-"$BUILD/apps/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" "${EXTRA[@]}" --log-dir "$OUT" > "$OUT/leader.log" 2>&1 &
-LEA=$!
-trap 'kill -INT $LEA $FOL $SHIM 2>/dev/null' INT TERM
-wait $LEA; RL=$?
-wait $FOL; RF=$?
-wait $SHIM; RS=$?
-echo "== exit codes: leader $RL, follower $RF, netshim $RS"
-cat "$OUT/leader.log" "$OUT/follower.log" "$OUT/netshim.log" | grep -v '^$' | sed 's/^/   /'
-[ $RL = 0 ] && [ $RF = 0 ] || { echo "a station failed; see the logs above"; exit 1; }
+run_session() {  # DIR, then extra arguments for the three processes
+  local dir=$1; shift
+  mkdir -p "$dir"
+  rm -f "$dir"/{leader,follower}.csv "$dir"/*_stats.json "$dir"/report.json
+  "$BUILD/apps/netshim/phaselead-netshim" "$SCEN" "$@" "${EXTRA[@]}" --log-dir "$dir" > "$dir/netshim.log" 2>&1 &
+  local shim=$!
+  "$BUILD/apps/follower/phaselead-follower" "$SCEN" "$@" "${EXTRA[@]}" --log-dir "$dir" > "$dir/follower.log" 2>&1 &
+  local fol=$!
+  "$BUILD/apps/leader/phaselead-leader" "$SCEN" "$@" "${EXTRA[@]}" --log-dir "$dir" > "$dir/leader.log" 2>&1 &
+  local lea=$!
+  trap "kill -INT $lea $fol $shim 2>/dev/null" INT TERM
+  wait $lea; local rl=$?
+  wait $fol; local rf=$?
+  wait $shim; local rs=$?
+  echo "== exit codes: leader $rl, follower $rf, netshim $rs"
+  cat "$dir/leader.log" "$dir/follower.log" "$dir/netshim.log" | grep -v '^$' | sed 's/^/   /'
+  [ $rl = 0 ] && [ $rf = 0 ]
+}
+
+echo "== run 1/2: $SECS s, scenario $(basename "$SCEN"), compensator on at $HALF s; logs in $OUT"
+run_session "$OUT" "${ARGS[@]}" || { echo "a station failed; see the logs above"; exit 1; }
+REPORT_EXTRA=()
+if [ -z "${PHASELEAD_DEMO_NO_BASELINE:-}" ]; then
+  # phaselead-sim's paired comparison: same seed, compensator never switched on, same window.
+  echo
+  echo "== run 2/2 (paired baseline): same seed, compensator never switched on; logs in $OUT/baseline"
+  run_session "$OUT/baseline" "${ARGS[@]}" --set compensator.switch_on_s=1e9 || { echo "a station failed"; exit 1; }
+  REPORT_EXTRA=(--baseline-dir "$OUT/baseline")
+fi
 
 echo
 echo "== metrics (phaselead-report --compare-sim: the simulator runs the same scenario and seed)"
-"$BUILD/apps/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim
+"$BUILD/apps/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${REPORT_EXTRA[@]}"
 RR=$?
 
 echo

@@ -73,8 +73,16 @@ std::vector<BilateralSample> run_simulation(const BilateralSimConfig& cfg) {
   return out;
 }
 
-nlohmann::json metrics_json(const std::vector<BilateralSample>& s, const BilateralSimConfig& cfg, double warmup_s) {
-  BilateralMetrics m(cfg.duration_s, cfg.leader_station.switch_on_s, warmup_s, cfg.dt);
+nlohmann::json paired_json(const nlohmann::json& with, const nlohmann::json& baseline) {
+  return {{"force_error_after_baseline", baseline["force_error_after"]},
+          {"activation_after_baseline", baseline["activation_after"]},
+          {"force_error_change_pct", percent_change(baseline["force_error_after"].get<double>(), with["force_error_after"].get<double>())},
+          {"activation_change_pct", percent_change(baseline["activation_after"].get<double>(), with["activation_after"].get<double>())}};
+}
+
+nlohmann::json metrics_json(const std::vector<BilateralSample>& s, const BilateralSimConfig& cfg, double warmup_s,
+                            double switch_s) {
+  BilateralMetrics m(cfg.duration_s, switch_s >= 0 ? switch_s : cfg.leader_station.switch_on_s, warmup_s, cfg.dt);
   for (const auto& x : s) m.add(x);
   const double fe_b = m.before().force_error.value(), fe_a = m.after().force_error.value();
   const double ac_b = m.before().activation.value(), ac_a = m.after().activation.value();

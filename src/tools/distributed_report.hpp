@@ -19,7 +19,13 @@ std::vector<BilateralSample> join_logs(const std::string& dir, std::size_t* unma
 std::vector<BilateralSample> run_simulation(const BilateralSimConfig& cfg);
 
 /// Metrics of a run as JSON (the subset phaselead-sim's summary reports).
-nlohmann::json metrics_json(const std::vector<BilateralSample>& s, const BilateralSimConfig& cfg, double warmup_s);
+/// Windows: before / after `switch_s` (default: the config's switch-on time), as phaselead-sim.
+nlohmann::json metrics_json(const std::vector<BilateralSample>& s, const BilateralSimConfig& cfg, double warmup_s,
+                            double switch_s = -1);
+
+/// phaselead-sim's paired comparison: the after-window of a run with the compensator switched on
+/// against the same window of a run (same seed) with it never switched on.
+nlohmann::json paired_json(const nlohmann::json& with, const nlohmann::json& baseline);
 
 /// Per-tick agreement of two runs over their common ticks.
 nlohmann::json agreement_json(const std::vector<BilateralSample>& a, const std::vector<BilateralSample>& b);

@@ -31,6 +31,26 @@ LcmComm::~LcmComm() {
   for (auto& in : inbound_)
     if (in->sub) lcm_.unsubscribe(in->sub);
   if (event_fd_ >= 0) close(event_fd_);
+  if (rx_fd_ >= 0) close(rx_fd_);
+}
+
+int LcmComm::enable_receive_fd() {
+  if (rx_fd_ < 0) rx_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  return rx_fd_;
+}
+
+void LcmComm::signal_receive() noexcept {
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const ssize_t n = ::write(rx_fd_, &one, sizeof(one));
+}
+
+bool LcmComm::wait_receive(std::int64_t timeout_ns) noexcept {
+  pollfd p{rx_fd_, POLLIN, 0};
+  timespec ts{static_cast<time_t>(timeout_ns / 1'000'000'000), static_cast<long>(timeout_ns % 1'000'000'000)};
+  if (ppoll(&p, 1, &ts, nullptr) <= 0) return false;
+  std::uint64_t v;
+  [[maybe_unused]] const ssize_t n = ::read(rx_fd_, &v, sizeof(v));
+  return true;
 }
 
 ChannelCounters& LcmComm::add_inbound(const std::string& channel, std::unique_ptr<Inbound> in) {

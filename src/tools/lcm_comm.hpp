@@ -61,13 +61,14 @@ class LcmComm {
     ChannelCounters* c = in->counters.get();
     SequenceTracker* st = in->seq.get();
     auto scratch = std::make_shared<Wire>();
-    in->handle = [vp, &q, c, st, scratch](const void* data, int size) {
+    in->handle = [this, vp, &q, c, st, scratch](const void* data, int size) {
       const std::int64_t now = now_utime();
       c->received.fetch_add(1, std::memory_order_relaxed);
       Reject r = decode_validate(data, size, now, vp, *st, *scratch);
       if (r == Reject::accepted) {
         c->last_receive_utime.store(now, std::memory_order_relaxed);
         if (!q.try_push(*scratch)) r = Reject::queue_full;
+        else if (rx_fd_ >= 0) signal_receive();
       }
       c->count(r);
     };
@@ -104,6 +105,13 @@ class LcmComm {
   /// Wakes the comm thread (RT-safe: a non-blocking eventfd write).
   void notify() noexcept;
 
+  /// Optional, for consumers that block instead of polling once per tick (benchmarks, non-RT
+  /// tools): an eventfd the comm thread signals after every accepted inbound message. The 1 kHz
+  /// threads do not use it (they poll their queues once per tick). Call before start().
+  int enable_receive_fd();
+  /// Blocks up to timeout_ns on the receive fd (consumer side of enable_receive_fd()).
+  bool wait_receive(std::int64_t timeout_ns) noexcept;
+
   void start();
   void stop();
   bool running() const noexcept { return running_.load(); }
@@ -139,6 +147,8 @@ class LcmComm {
   Params params_;
   lcm::LCM lcm_;
   int event_fd_{-1};
+  int rx_fd_{-1};
+  void signal_receive() noexcept;
   std::vector<std::unique_ptr<Inbound>> inbound_;
   std::vector<std::function<void()>> outbound_;
   std::vector<Periodic> periodic_;

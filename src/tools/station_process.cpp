@@ -250,6 +250,10 @@ int run_station_process(StationRole role, const StationOptions& opt) {
       j["station"] = {{"received", c.received}, {"rejected", c.rejected}, {"out_of_order", c.out_of_order},
                       {"stale_ticks", c.stale_ticks}, {"stale_events", c.stale_events}};
       j["stale_episodes"] = stale_episodes(lrt->log(), lrt->logged());
+      j["safety"] = {{"expected_delay_s", cfg.leader_station.expected_delay_s},
+                     {"stale_timeout_s", cfg.leader_station.stale_timeout_s},
+                     {"ramp_s", cfg.leader_station.ramp_s},
+                     {"abort_after_stale_s", opt.abort_after_stale_s}};
       j["send_overflows"] = lrt->send_overflows();
       j["device"] = {{"saturated_writes", lrt->device().counters().saturated_writes}};
       write_leader_csv((dir / "leader.csv").string(), lrt->log(), lrt->logged());
