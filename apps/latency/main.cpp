@@ -65,7 +65,15 @@ int run_loop(double duration, const RealtimeParams& rp) {
 // ---- raw LCM ping-pong ---------------------------------------------------------------------
 struct RawEcho {
   lcm::LCM* lcm;
-  void on(const lcm::ReceiveBuffer* rb, const std::string&) { lcm->publish("PONG", rb->data, rb->data_size); }
+  DurationHistogram<20000, 1000>* one_way;
+  void on(const lcm::ReceiveBuffer* rb, const std::string&) {
+    // one way: sender's utime (taken just before publish) -> this handler
+    const auto* b = static_cast<const std::uint8_t*>(rb->data) + 8;
+    std::uint64_t u = 0;
+    for (int i = 0; i < 8; ++i) u = (u << 8) | b[i];
+    one_way->record((now_utime() - static_cast<std::int64_t>(u)) * 1000);
+    lcm->publish("PONG", rb->data, rb->data_size);
+  }
 };
 struct RawPing {
   std::int64_t got = -1;
@@ -94,12 +102,13 @@ void set_fifo(int prio) {
 
 int run_pingpong(const std::string& mode, int count, const std::string& url, int prio) {
   auto rtt = std::make_unique<DurationHistogram<20000, 1000>>();
+  auto one_way = std::make_unique<DurationHistogram<20000, 1000>>();  // µs resolution (utime)
   std::uint64_t timeouts = 0;
   std::atomic<bool> stop{false};
   if (mode == "raw") {
     lcm::LCM a(url), b(url);
     if (!a.good() || !b.good()) throw std::runtime_error("LCM init failed for " + url);
-    RawEcho echo{&b};
+    RawEcho echo{&b, one_way.get()};
     b.subscribe("PING", &RawEcho::on, &echo);
     RawPing ping;
     a.subscribe("PONG", &RawPing::on, &ping);
@@ -146,6 +155,8 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
       WireLeaderState m;
       while (!stop.load(std::memory_order_relaxed)) {
         while (b_in.try_pop(m)) {
+          // one way: sender thread's push (utime) -> accepted into B's SPSC by B's comm thread
+          one_way->record((m.h.receive_utime - m.h.utime) * 1000);
           b_out.try_push(m);
           cb.notify();
         }
@@ -183,7 +194,8 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
     ca.stop();
     cb.stop();
   }
-  nlohmann::json j = {{"mode", mode}, {"url", url}, {"round_trip_us", hist_json(*rtt)}, {"timeouts", timeouts}};
+  nlohmann::json j = {{"mode", mode}, {"url", url}, {"round_trip_us", hist_json(*rtt)},
+                      {"one_way_us", hist_json(*one_way)}, {"timeouts", timeouts}};
   std::cout << j.dump(2) << "\n";
   return 0;
 }
