@@ -3,13 +3,14 @@
 # private network namespaces so no LCM packet leaves the machine. Exit 77 = skipped (ctest
 # SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
 #   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
-# CASE: vs_sim | two_hosts | lcm_logger | follower_killed | hash_mismatch | bad_messages
+# CASE: vs_sim | vs_sim_two_port | two_hosts | lcm_logger | follower_killed | hash_mismatch | bad_messages
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
 SRC="$(readlink -f "$2")"
 CASE="$3"
 B="$BUILD/apps"
 SCEN="$SRC/scenarios/fig19_triangular_one_port.toml"
+[ "$CASE" = vs_sim_two_port ] && SCEN="$SRC/scenarios/fig19_triangular_two_port.toml"
 # Short Fig. 19 condition: 8 s, compensator on at 4 s (windows 3-4 s vs 4-5 s after a 3 s warm-up
 # would be too short: use warmup 1 s so the windows are 1-4 s and 4-7 s).
 ARGS=(--duration 8 --set compensator.switch_on_s=4 --set scenario.warmup_s=1 --seed 3)
@@ -51,7 +52,7 @@ run_three() {  # all three processes in one private namespace; extra args for al
 }
 
 case "$CASE" in
-vs_sim)
+vs_sim|vs_sim_two_port)
   run_three "${ARGS[@]}" || fail "a process failed"
   "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "distributed run differs from phaselead-sim beyond tolerance"
   ;;
