@@ -23,6 +23,7 @@ BilateralSimConfig scenario_config(CompensatorMode mode, double duration) {
   c.leader_station.mode = c.follower_station.mode = mode;
   c.leader_station.switch_on_s = 0.0;
   auto& r = c.leader_station.compensator.rbmflc;  // the scenario files' force-channel decomposer
+  r.grid = {0.1, 3.0, 0.1};
   r.lambda = std::pow(0.32, 1e-3 / 0.2);
   r.alpha = std::pow(0.40, 1e-3 / 0.2);
   r.delta = 10.0;

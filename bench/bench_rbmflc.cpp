@@ -31,7 +31,7 @@ void report_allocs(benchmark::State& state, std::int64_t allocs) {
 // Steady-state update cost: warmed past the start-up transient of the fast modes.
 template <typename Scalar, int L, int Dof, GainUpdate Mode>
 void BM_Update(benchmark::State& state) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.grid = {0.1, 0.1 * L, 0.1};
   p.update = Mode;
   Rbmflc<Scalar, L, Dof> f(p);
@@ -123,6 +123,7 @@ void BM_Predictor_Lms(benchmark::State& s) {
 }
 void BM_Predictor_OnePortRotating(benchmark::State& s) {
   CompensatorParams c;
+  c.rbmflc = RbmflcParams::hand();  // L = 30
   OnePortCompensator<double, 30> p(c);
   run_predictor(s, p);
 }
@@ -136,7 +137,7 @@ BENCHMARK(BM_Predictor_OnePortRotating);
 void BM_TableBuild_L30(benchmark::State& state) {
   std::size_t bytes = 0;
   for (auto _ : state) {
-    GainParams g;
+    GainParams g = RbmflcParams::hand().gain_params();
     g.lambda = 0.99 + 1e-9 * static_cast<double>(state.iterations());  // defeat the cache
     auto t = PeriodicGainTable<double, 30>::shared(g);
     bytes = t->gains.size() * sizeof(double);

@@ -18,6 +18,7 @@ BilateralSimConfig short_config(CompensatorMode mode, double duration, double sw
   c.leader_station.switch_on_s = switch_on;
   // the force-channel decomposer of the scenario files
   auto& r = c.leader_station.compensator.rbmflc;
+  r.grid = {0.1, 3.0, 0.1};
   r.lambda = std::pow(0.32, 1e-3 / 0.2);
   r.alpha = std::pow(0.40, 1e-3 / 0.2);
   r.delta = 10.0;

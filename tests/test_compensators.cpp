@@ -45,6 +45,7 @@ Signal on_grid_sinusoids(double seconds) {
 CompensatorParams remark3_params(double xi) {
   CompensatorParams p;
   p.xi = xi;
+  p.rbmflc.grid = {0.1, 3.0, 0.1};  // every test frequency on the grid
   p.rbmflc.alpha = 1.0;  // constant coefficients: no model forgetting needed
   p.rbmflc.lambda = forgetting_from_memory(0.32, 2.0, 1e-3);
   p.rbmflc.delta = 0.01;
@@ -149,7 +150,7 @@ TEST(Compensators, DefaultOnePortBeatsBaselinesAt100ms) {
   double sum = 0.0;
   for (std::uint64_t seed : {901u, 902u, 903u}) {
     const Signal s = reaching(seed, 30.0);
-    CompensatorParams p;  // defaults, ξ = 1.2
+    CompensatorParams p;  // defaults: the tuned preset, ξ = 1.0
     OnePortCompensator<double> one(p);
     const double nr = score(s.t, s.y, run_one_port_offline(one, s.t, s.y, 100), 100, 3.0).nrmse();
     LinearExtrapolation<double> lin(LinearExtrapolationParams{});
@@ -187,6 +188,7 @@ TEST(Metrics, NrmseAndIndices) {
 
 TEST(Compensators, NoAllocationPerSample) {
   CompensatorParams p;
+  p.rbmflc = RbmflcParams::hand();  // L = 30
   OnePortCompensator<double, 30> one(p);
   OnePortCompensator<double> one_dyn(p);
   Rbmflc<double, 30> src(p.rbmflc);

@@ -57,7 +57,7 @@ struct NaiveRbmflc {
 };
 
 RbmflcParams small_params(GainUpdate u) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.grid = {0.5, 3.0, 0.5};  // L = 6: the naive oracle stays cheap
   p.update = u;
   return p;
@@ -93,7 +93,7 @@ class FastMatchesLiteral : public ::testing::TestWithParam<FastCase> {};
 
 TEST_P(FastMatchesLiteral, OnReachingSignals) {
   const FastCase c = GetParam();
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.grid = c.grid;
   p.update = c.mode;
   RbmflcParams pr = p;
@@ -125,14 +125,14 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Rbmflc, TableNeedsACommensurateGrid) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.grid = {0.37, 2.9, 0.1234567};
   p.update = GainUpdate::kPeriodicTable;
   EXPECT_THROW(Rbmflc<double>{p}, std::invalid_argument);
 }
 
 TEST(Rbmflc, TableIsOnePeriodOfLiteralGains) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.update = GainUpdate::kPeriodicTable;
   Rbmflc<double, 30> f(p);
   auto table = f.gains().table();
@@ -143,7 +143,7 @@ TEST(Rbmflc, TableIsOnePeriodOfLiteralGains) {
 
 // The recursive O(N²) path also works with jittered (irregular) update times.
 TEST(Rbmflc, RecursiveHandlesIrregularTiming) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.update = GainUpdate::kRecursive;
   RbmflcParams pr = p;
   pr.update = GainUpdate::kReference;
@@ -162,7 +162,7 @@ TEST(Rbmflc, RecursiveHandlesIrregularTiming) {
 }
 
 TEST(Rbmflc, FloatTracksDouble) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.update = GainUpdate::kReference;
   Rbmflc<double, 30> d(p);
   Rbmflc<float, 30> f(p);
@@ -186,7 +186,7 @@ TEST(Rbmflc, FloatTracksDouble) {
 }
 
 TEST(Rbmflc, ThreeDofEqualsThreeSingleDofRuns) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   Rbmflc<double, 30, 3> three(p);
   Rbmflc<double, 30, 1> a(p), b(p), c(p);
   const auto ya = reaching(51, 5000, 1e-3), yb = reaching(52, 5000, 1e-3), yc = reaching(53, 5000, 1e-3);
@@ -207,7 +207,7 @@ TEST(Rbmflc, ThreeDofEqualsThreeSingleDofRuns) {
 }
 
 TEST(Rbmflc, DynamicSizesEqualFixedSizes) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   Rbmflc<double, 30, 1> fixed(p);
   Rbmflc<double, Eigen::Dynamic, Eigen::Dynamic> dyn(p, 2);
   const auto y = reaching(61, 4000, 1e-3);
@@ -233,7 +233,7 @@ TEST(Rbmflc, ForgettingFromMemoryWindow) {
 }
 
 TEST(Rbmflc, RejectsOutOfRangeParameters) {
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   p.lambda = 1.01;
   EXPECT_THROW(Rbmflc<double>{p}, std::invalid_argument);
   p = {};
@@ -260,7 +260,7 @@ void expect_steps_do_not_allocate(F& f, int steps) {
 
 TEST(Rbmflc, NoAllocationAfterConstruction) {
   for (GainUpdate u : {GainUpdate::kReference, GainUpdate::kRecursive, GainUpdate::kRotating, GainUpdate::kPeriodicTable}) {
-    RbmflcParams p;
+    RbmflcParams p = RbmflcParams::hand();
     p.update = u;
     Rbmflc<double, 30> fixed(p);
     Rbmflc<double> dyn(p);
@@ -269,7 +269,7 @@ TEST(Rbmflc, NoAllocationAfterConstruction) {
     expect_steps_do_not_allocate(dyn, 3000);
     expect_steps_do_not_allocate(flt, 3000);
   }
-  RbmflcParams p;
+  RbmflcParams p = RbmflcParams::hand();
   Rbmflc<double, 30, 3> three(p);
   Rbmflc<double, Eigen::Dynamic, Eigen::Dynamic> batch(p, 4);
   Eigen::Vector3d d3(0.1, 0.2, 0.3), o3;
@@ -287,7 +287,7 @@ TEST(Rbmflc, NoAllocationAfterConstruction) {
 // t itself), in the literal and in the O(N) modes.
 TEST(Rbmflc, TenHourRunMatchesFirstMinute) {
   for (GainUpdate u : {GainUpdate::kReference, GainUpdate::kRotating}) {
-    RbmflcParams p;
+    RbmflcParams p = RbmflcParams::hand();
     p.update = u;
     Rbmflc<double, 30> early(p), late(p);
     const auto y = reaching(81, 12000, 1e-3);
@@ -305,7 +305,7 @@ TEST(Rbmflc, TenHourRunMatchesFirstMinute) {
 // still match the literal update at that rate.
 TEST(Rbmflc, DecimatedUpdatesMatchLiteral) {
   for (GainUpdate u : {GainUpdate::kRotating, GainUpdate::kPeriodicTable, GainUpdate::kRecursive}) {
-    RbmflcParams p;
+    RbmflcParams p = RbmflcParams::hand();
     p.update_dt = 1e-2;
     p.lambda = forgetting_from_memory(0.32, 0.5, p.update_dt);
     p.alpha = forgetting_from_memory(0.40, 0.5, p.update_dt);
@@ -323,5 +323,31 @@ TEST(Rbmflc, DecimatedUpdatesMatchLiteral) {
     // Stated tolerances relative to the 0.3 m amplitude: 1e-8 (rotating, table), 1e-7 (recursive).
     EXPECT_LT(worst / 0.3, u == GainUpdate::kRecursive ? 1e-7 : 1e-8) << to_string(u);
     EXPECT_EQ(fast.gains().irregular_steps(), 0);
+  }
+}
+
+// The tuned defaults (short λ memory, δ = 1e-4: a harder conditioning than hand()) in every
+// fast mode, double and float.
+TEST(Rbmflc, TunedDefaultsFastModesMatchLiteral) {
+  RbmflcParams pr;  // defaults
+  pr.update = GainUpdate::kReference;
+  const auto y = reaching(95, 12000, 1e-3);
+  for (GainUpdate u : {GainUpdate::kRecursive, GainUpdate::kRotating, GainUpdate::kPeriodicTable}) {
+    RbmflcParams p;
+    p.update = u;
+    Rbmflc<double, 15> fast(p), lit(pr);
+    Rbmflc<float, 15> flt(p);
+    double worst = 0.0, worst_float = 0.0;
+    for (int n = 0; n < 12000; ++n) {
+      const double t = n * 1e-3;
+      const double v = y[static_cast<std::size_t>(n)];
+      fast.update(v, t);
+      lit.update(v, t);
+      flt.update(static_cast<float>(v), t);
+      worst = std::max(worst, std::abs(fast.estimate(t + 0.1) - lit.estimate(t + 0.1)));
+      if (n > 3000) worst_float = std::max(worst_float, std::abs(static_cast<double>(flt.estimate(t + 0.1)) - lit.estimate(t + 0.1)));
+    }
+    EXPECT_LT(worst / 0.3, u == GainUpdate::kRecursive ? 1e-7 : 1e-8) << to_string(u);
+    EXPECT_LT(worst_float, 3e-3) << to_string(u);
   }
 }

@@ -24,7 +24,7 @@ enum class DelayEstimate { kMeasured, kConfigured };
 
 struct CompensatorParams {
   RbmflcParams rbmflc{};
-  double xi = 1.2;                 ///< compensation factor ξ (eq. 17); paper's best 1.2
+  double xi = 1.0;                 ///< compensation factor ξ (eq. 17); tuned best 1.0 (paper's: 1.2)
   DelayEstimate delay = DelayEstimate::kMeasured;
   double configured_delay_s = 0.0; ///< [s] D̂ when delay == kConfigured
   int decimation = 1;              ///< decompose every `decimation`-th source sample

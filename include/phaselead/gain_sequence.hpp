@@ -18,13 +18,14 @@
 //                    the literal gains is tabulated at construction and indexed by n mod P.
 // The fast modes run the recursive update (solved to rounding level) through the start-up
 // transient and switch over once ‖K_n − Q K_{n−1}‖ ≤ steady_tolerance ‖K_n‖, a test that needs no
-// knowledge of the steady state.
+// knowledge of the steady state, or at the latest after 37 correlation memories (λⁿ < 1e-16).
 #include <algorithm>
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -140,6 +141,8 @@ class GainSequence {
     const double memory = p_.lambda < 1.0 ? 1.0 / (1.0 - p_.lambda) : 1e12;
     refactor_interval_ = static_cast<std::int64_t>(
         std::clamp(std::floor(0.1 * memory), 1.0, static_cast<double>(p_.cg_refactor_interval)));
+    decay_steps_ = p_.lambda < 1.0 ? static_cast<std::int64_t>(std::ceil(37.0 * memory))
+                                   : std::numeric_limits<std::int64_t>::max();
     reset();
   }
 
@@ -259,6 +262,10 @@ class GainSequence {
       dir_ = z_ + (rz_next / rz) * dir_;
       rz = rz_next;
     }
+    // With a badly conditioned R + δI the rounding noise of any solve can exceed the steady
+    // tolerance; the transient is O(λⁿ), so after 37 correlation memories (λⁿ < 1e-16) it has
+    // decayed whatever the test says.
+    if (transient && steps_ >= decay_steps_) steady_ = true;
   }
 
   void fast(double t, double h, bool first) noexcept {
@@ -287,7 +294,7 @@ class GainSequence {
   HalfVector rot_sin_, rot_cos_;
   std::shared_ptr<const PeriodicGainTable<Scalar, L>> table_;
   double t_prev_ = 0.0, t_anchor_ = 0.0;
-  std::int64_t steps_ = 0, irregular_ = 0, cg_iterations_ = 0, refactor_interval_ = 1;
+  std::int64_t steps_ = 0, irregular_ = 0, cg_iterations_ = 0, refactor_interval_ = 1, decay_steps_ = 0;
   bool steady_ = false;
 };
 
@@ -321,8 +328,10 @@ std::shared_ptr<const PeriodicGainTable<Scalar, L>> PeriodicGainTable<Scalar, L>
   while (!seq.steady()) {
     seq.step(static_cast<double>(k) * p.update_dt);
     ++k;
-    if (k > 1000 * period + 100000000)
-      throw std::runtime_error("periodic gain table: the gain never reached a steady state");
+    if (k > 20 * period + 100000000 || (p.lambda >= 1.0 && k > 20 * period))
+      throw std::invalid_argument(
+          "periodic gain table: the gain never reached a steady state (lambda = 1 never forgets the start); "
+          "use the 'reference' or 'recursive' update");
   }
   table->transient_updates = k;
   // One full period of literal gains (not rotated ones: the table holds the literal values).

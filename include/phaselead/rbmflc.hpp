@@ -23,14 +23,15 @@ inline double forgetting_from_memory(double rho, double window_s, double update_
 }
 
 struct RbmflcParams {
-  HarmonicGrid grid{};         ///< frequency grid, default 0.1 ... 3 Hz step 0.1 (L = 30, N = 61)
-  // Defaults: the paper's memory shape (ρ_λ = 0.32, ρ_α = 0.40) over a 0.5 s window at 1 kHz
-  // (γ = 500 updates), δ = 0.1: the paper's "γ = 50 updates" read as updates at 100 Hz, kept
-  // at 1 kHz. Chosen by a coarse sweep of window {0.05..1 s} × δ {0.01, 0.1, 1} × ξ {1, 1.2}
-  // on reaching signals at 100 ms (NRMSE ≈ 0.2 at ξ = 1.2 vs 8.8 for the literal paper preset).
-  double lambda = 0.9977237260832653;  ///< correlation forgetting λ per update, (0, 1]; 0.32^(1/500)
-  double alpha = 0.9981690966883889;  ///< model forgetting α per update, (0, 1]; 0.40^(1/500)
-  double delta = 0.1;          ///< regularisation δ ≥ 0
+  // Defaults = the tuned preset of phaselead-tune (paper §IV procedure, SPEC §7; see
+  // scenarios/params/tuned.toml and README "Tuning"): f_max = 1.5 Hz minimised the ANC (eq. 15)
+  // over 1..5 Hz × 50..150 ms; memories τ_λ = 21.3 ms and τ_α = 8.65 s (factor = e^(−Δt/τ) at
+  // 1 kHz) and δ = 1e-4 (the search's lower bound) minimise the mean NC; ξ = 1.0 (delay_compensator.hpp).
+  // Held-out one-port NRMSE at 100 ms: 0.11 (hand(): 0.18, paper(): 8.7).
+  HarmonicGrid grid{0.1, 1.5, 0.1};    ///< frequency grid (L = 15, N = 31)
+  double lambda = 0.9540823928561305;  ///< correlation forgetting λ per update at 1 kHz, (0, 1]
+  double alpha = 0.9998843375330745;   ///< model forgetting α per update at 1 kHz, (0, 1]
+  double delta = 1e-4;                 ///< regularisation δ ≥ 0
   double update_dt = 1e-3;     ///< [s] time between updates (sample period × decimation)
   GainUpdate update = GainUpdate::kRotating;
   double steady_tolerance = 1e-11;
@@ -38,11 +39,24 @@ struct RbmflcParams {
   int cg_max_iterations = 16;
   int cg_refactor_interval = 64;
 
-  /// The paper's tuned values taken literally (§IV): f_max = 3 Hz, α = 0.40^(1/50),
-  /// λ = 0.32^(1/50) (γ = 50 updates), δ = 0.1. The paper does not state its update rate.
-  /// The hand-checked default at 1 kHz (see the member comments).
+  /// The tuned default at 1 kHz (see the member comments).
   static RbmflcParams defaults() { return RbmflcParams{}; }
 
+  /// The earlier hand-picked preset: the paper's memory shape (ρ_λ = 0.32, ρ_α = 0.40) over a
+  /// 0.5 s window at 1 kHz (γ = 500 updates), δ = 0.1, grid 0.1..3 Hz (L = 30, N = 61): the paper's
+  /// "γ = 50 updates" read as updates at 100 Hz. Chosen by a coarse sweep (NRMSE ≈ 0.18 at 100 ms,
+  /// ξ = 1.2). The numerical tests use it for its N = 61 kernel.
+  static RbmflcParams hand() {
+    RbmflcParams p;
+    p.grid = {0.1, 3.0, 0.1};
+    p.lambda = std::pow(0.32, 1.0 / 500.0);
+    p.alpha = std::pow(0.40, 1.0 / 500.0);
+    p.delta = 0.1;
+    return p;
+  }
+
+  /// The paper's tuned values taken literally (§IV): f_max = 3 Hz, α = 0.40^(1/50),
+  /// λ = 0.32^(1/50) (γ = 50 updates), δ = 0.1. The paper does not state its update rate.
   static RbmflcParams paper() {
     RbmflcParams p;
     p.grid = {0.1, 3.0, 0.1};

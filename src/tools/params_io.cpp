@@ -22,15 +22,15 @@ CompensatorParams preset(const std::string& name, double sample_dt) {
     // minimise the mean NC over those delays, 40 seeded NLopt BOBYQA starts, 6 reaching signals x
     // 20 s at 1 kHz; xi from the xi sweep at 100 ms. Memory form (eq. 11), so the factors are
     // right at any sample rate: tau_alpha = 8.6 s, tau_lambda = 21 ms (factor = e^(-dt/tau)).
-    p.rbmflc = RbmflcParams::defaults();
-    p.rbmflc.grid = {0.1, 1.5, 0.1};
+    p.rbmflc = RbmflcParams::defaults();  // the same values, compiled into the library
     p.rbmflc.alpha = forgetting_from_memory(0.94380606064779027, 0.5, sample_dt);
     p.rbmflc.lambda = forgetting_from_memory(6.2078413697535925e-11, 0.5, sample_dt);
-    p.rbmflc.delta = 1e-4;  // the search's lower bound: keeps R + deltaI well conditioned
     p.xi = 1.0;
   } else if (name == "hand") {
     // The earlier hand-picked default (coarse sweep): rho 0.32/0.40 over 0.5 s at 1 kHz, delta 0.1.
-    p.rbmflc = RbmflcParams::defaults();
+    p.rbmflc = RbmflcParams::hand();
+    p.rbmflc.alpha = forgetting_from_memory(0.40, 0.5, sample_dt);
+    p.rbmflc.lambda = forgetting_from_memory(0.32, 0.5, sample_dt);
     p.xi = 1.2;
   } else if (name == "paper") {
     p.rbmflc = RbmflcParams::paper();
