@@ -125,7 +125,10 @@ allowed = sf["expected_delay_s"] + sf["stale_timeout_s"] + sf["ramp_s"] + 0.005 
 took = e["zero_force_at_s"] - last_sample
 print(f"last follower sample at {last_sample:.3f} s, stale at {t_stale:.3f} s, zero force at {e['zero_force_at_s']:.3f} s: {took*1e3:.0f} ms (allowed {allowed*1e3:.0f} ms)")
 assert took <= allowed, "safe state too late"
-on = [r for r in rows if e["zero_force_at_s"] <= float(r["t"]) and (e["fresh_again_at_s"] is None or float(r["t"]) < e["fresh_again_at_s"])]
+# compare tick indices, not printed times (t is logged with 3 decimals)
+z = round(e["zero_force_at_s"] * 1000)
+f = round(e["fresh_again_at_s"] * 1000) if e["fresh_again_at_s"] is not None else 1 << 60
+on = [r for r in rows if z <= int(r["tick"]) < f]
 assert all(float(r["stale_gain"]) == 0.0 for r in on), "reflected force not held at zero while stale"
 assert e["fresh_again_at_s"] is not None, "the restarted follower was not resynchronised"
 f2 = json.load(open(f"{d}/f2/follower_stats.json"))

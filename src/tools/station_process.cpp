@@ -136,6 +136,21 @@ int run_station_process(StationRole role, const StationOptions& opt) {
     fmt::print(stderr, "phaselead-{}: {}\n", name, e.what());
     return kExitUsage;
   }
+  // Follower: when the leader ends the session (done, interrupted or aborted), stop too rather
+  // than holding position until our own duration runs out.
+  std::atomic<bool> running{false}, stopped_by_leader{false};
+  std::atomic<std::int64_t> leader_instance{0};
+  if (!leader) {
+    comm->add_periodic(50'000, [&] {
+      if (!running.load()) return;
+      const PeerInfo p = session.peer(Session::Msg::ROLE_LEADER);
+      if (p.heard && p.instance_id == leader_instance.load() &&
+          (p.state == Session::Msg::STATE_DONE || p.state == Session::Msg::STATE_ABORTED)) {
+        stopped_by_leader = true;
+        stop = true;
+      }
+    });
+  }
   comm->start();
   say(fmt::format("scenario '{}' ({:.1f} s, hash {:016x}), LCM {}, waiting for the {}...", scen, cfg.duration_s, hash,
                   opt.common.lcm_url, leader ? "follower" : "leader"));
@@ -147,6 +162,8 @@ int run_station_process(StationRole role, const StationOptions& opt) {
     return kExitSession;
   }
   session.set_state(Session::Msg::STATE_RUNNING);
+  leader_instance = session.peer(Session::Msg::ROLE_LEADER).instance_id;
+  running = true;
   say(start.message);
 
   // First tick: 0 for a fresh session; a (re)joining process starts at the next tick boundary
@@ -212,7 +229,7 @@ int run_station_process(StationRole role, const StationOptions& opt) {
         stop, *stats);
   });
   rt.join();
-  const bool interrupted = stop.load() && !aborted.load();
+  const bool interrupted = stop.load() && !aborted.load() && !stopped_by_leader.load();
   session.set_state(aborted ? Session::Msg::STATE_ABORTED : Session::Msg::STATE_DONE);
   std::this_thread::sleep_for(std::chrono::duration<double>(opt.linger_s));
   comm->stop();
@@ -238,6 +255,7 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   j["realtime"] = to_json(rt_report);
   j["realtime"]["comm_thread"] = comm->realtime_message();
   j["interrupted"] = interrupted;
+  j["stopped_by_leader"] = stopped_by_leader.load();
   j["aborted"] = aborted.load();
   j["abort_reason"] = abort_reason == 1 ? "non-finite state" : abort_reason == 2 ? "stale input beyond --abort-after-stale" : "";
   const auto dir = std::filesystem::path(opt.common.log_dir);
