@@ -22,7 +22,12 @@ foreach(src IN LISTS PHASELEAD_TEST_SOURCES)
   if(name MATCHES "^test_tools_")
     target_link_libraries(${name} PRIVATE phaselead_tools)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # A test binary that a script drives with its input (marker line "// ctest: driven by ...")
+  # is built but not registered on its own.
+  file(STRINGS ${src} driven REGEX "^// ctest: driven by ")
+  if(NOT driven)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endforeach()
 
 # Shell/CMake-driven tests (integration, install, apps) live in their own files.

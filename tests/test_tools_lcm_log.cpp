@@ -1,6 +1,7 @@
 // Decodes an lcm-logger log recorded during a distributed run (path in $PHASELEAD_LCM_LOG, set
 // by tests/distributed_integration.sh lcm_logger) with the generated types: every event on a
 // phaselead channel must decode completely, and every message type must be present.
+// ctest: driven by tests/distributed_integration.sh (distributed.lcm_logger), not discovered alone.
 #include <gtest/gtest.h>
 
 #include <lcm/lcm-cpp.hpp>
@@ -22,7 +23,7 @@ bool decodes(const lcm::LogEvent* e) {
 
 TEST(LcmLog, DecodesWithGeneratedTypes) {
   const char* path = std::getenv("PHASELEAD_LCM_LOG");
-  if (!path) GTEST_SKIP() << "PHASELEAD_LCM_LOG not set (run by distributed_integration.sh lcm_logger)";
+  ASSERT_NE(path, nullptr) << "PHASELEAD_LCM_LOG not set (run by distributed_integration.sh lcm_logger)";
   lcm::LogFile log(path, "r");
   ASSERT_TRUE(log.good()) << path;
   std::map<std::string, int> ok, bad;

@@ -186,7 +186,7 @@ TEST(ToolsTune, BadFilesGiveOneLineErrors) {
 
 TEST(ToolsTune, TunedParameterFileLoads) {
   const auto path = std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/params/tuned.toml";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not committed yet";
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " (the committed tuned preset) is missing";
   const CompensatorParams p = load_params_file(path, 1e-3);
   EXPECT_NO_THROW(p.validate());
   EXPECT_GT(p.rbmflc.alpha, 0.9);
