@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The README's main job: set up (missing Debian packages, release build), then run the
-# offline compensation of the bundled reaching-motion signal at 100 ms with every predictor side
-# by side, writing the compensated CSV to out/.
+# The README's main job: set up (missing Debian packages, release build), then the distributed
+# demo: phaselead-leader, phaselead-follower and phaselead-netshim over LCM at 1 kHz for the
+# paper's Fig. 19 condition (triangular delay 60-100 ms at 0.5 Hz, one-port compensator on at half
+# time, M-TDPC), inside a private network namespace; prints the metrics table beside the paper's
+# and the simulator's, each process's loop statistics, and writes plots to out/distributed/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bash .ci/setup
-mkdir -p out
-build/apps/compensate/phaselead-compensate -i scenarios/data/reaching_60s.csv -o out/compensated_100ms.csv \
-  --delay-ms 100 --compare
+SUDO=""
+[[ $(id -u) -ne 0 ]] && SUDO="sudo"
+$SUDO bash apps/scripts/run_distributed_demo.sh build out/distributed "${1:-30}"
