@@ -238,7 +238,9 @@ class GainSequence {
     res_ -= delta * k_;
     // In the fast modes' transient, solve to rounding level so the steady test below compares
     // the rotated gain with the exact one, as the literal update would.
-    const Scalar stop = Scalar(transient ? 1e-3 * steady_tolerance() : p_.cg_tolerance) * x_.norm();
+    // (Never below what Scalar can resolve: float stops at ~1e-5 instead of iterating to the cap.)
+    const double eps = static_cast<double>(Eigen::NumTraits<Scalar>::epsilon());
+    const Scalar stop = Scalar(std::max(transient ? 1e-3 * steady_tolerance() : p_.cg_tolerance, 100.0 * eps)) * x_.norm();
     if (!transient && res_.norm() <= stop) return;
     z_ = res_;
     llt_.solveInPlace(z_);  // ≈ (R + δI)⁻¹ r = K_exact − Q K_prev
