@@ -3,7 +3,7 @@
 # private network namespaces so no LCM packet leaves the machine. Exit 77 = skipped (ctest
 # SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
 #   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
-# CASE: vs_sim | vs_sim_two_port | two_hosts | lcm_logger | lcm_report | follower_killed | hash_mismatch | bad_messages
+# CASE: vs_sim | vs_sim_two_port | two_hosts | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
 SRC="$(readlink -f "$2")"
@@ -166,6 +166,18 @@ f2 = json.load(open(f"{d}/f2/follower_stats.json"))
 print(f"restarted follower joined at tick {f2['first_tick']}; leader fresh again at {e['fresh_again_at_s']:.3f} s")
 assert f2["first_tick"] > 0
 PY
+  ;;
+no_shim)
+  # Leader and follower without the netshim: the handshake works (SESSION is never delayed) but
+  # no data message arrives. Both must say so and exit 7 (was: exit 0 with logs of nothing).
+  in_netns bash -c '
+    B=$1; S=$2; D=$3
+    "$B/follower/phaselead-follower" "$S" --duration 1.5 --wait-timeout 5 --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" --duration 1.5 --wait-timeout 5 --log-dir "$D" > "$D/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?
+    echo "exit codes: leader $RL follower $RF"
+    [ $RL = 7 ] && [ $RF = 7 ] && grep -q "no data message received" "$D/leader.log" &&
+      grep -q "\"no_data\": true" "$D/leader_stats.json"' _ "$B" "$SCEN" "$OUT" || fail "a run without data was not reported"
   ;;
 hash_mismatch)
   # Same scenario, different xi: the configuration hashes differ and both refuse to run (exit 3).

@@ -2,7 +2,8 @@
 // local force feedback, and the two-port R-BMFLC decomposer when configured — on a 1 kHz
 // real-time thread, talking LCM through a communication thread.
 //   phaselead-follower scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY] ...
-// Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT.
+// Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT,
+// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction.
 #include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
 
@@ -13,6 +14,9 @@ int main(int argc, char** argv) {
   opt.common.add_to(app);
   app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]")
       ->check(finite_in(0, 900));
+  app.add_option("--max-stale-fraction", opt.max_stale_fraction,
+                 "exit 8 when the peer's input was stale for more than this fraction of the ticks")
+      ->check(finite_in(0, 1));
   CLI11_PARSE(app, argc, argv);
   return run_station_process(StationRole::follower, opt);
 }

@@ -3,7 +3,8 @@
 // M-TDPC — on a 1 kHz real-time thread, talking LCM through a communication thread.
 //   phaselead-leader scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY]
 //                    [--priority P] [--cpu C] [--log-dir DIR] [--abort-after-stale S] ...
-// Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT.
+// Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT,
+// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction.
 #include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
 
@@ -20,6 +21,9 @@ int main(int argc, char** argv) {
       ->check(finite_in(0, 86400));
   app.add_option("--start-delay", opt.start_delay_s, "seconds between the handshake and tick 0")
       ->check(finite_in(0.05, 60));
+  app.add_option("--max-stale-fraction", opt.max_stale_fraction,
+                 "exit 8 when the peer's input was stale for more than this fraction of the ticks")
+      ->check(finite_in(0, 1));
   CLI11_PARSE(app, argc, argv);
   return run_station_process(StationRole::leader, opt);
 }

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "config/atomic_write.hpp"
 #include "config/csv.hpp"
 #include "sim/sim_plot.hpp"
 #include "config/key_ranges.hpp"
@@ -62,7 +63,7 @@ int main(int argc, char** argv) {
       for (const auto& s : sweeps) axes.push_back(parse_sweep(s));
       const auto sw = run_sweep(scenario, sets, axes, seeds, seed >= 0 ? static_cast<std::uint64_t>(seed) : base.seed, !quiet);
       const std::string jp = json_path.empty() ? stem + "_sweep.json" : json_path;
-      std::ofstream(jp) << sw.dump(2) << "\n";
+      write_text_atomically(jp, sw.dump(2) + "\n");
       if (!quiet) {
         std::cout << base.name << " (" << base.paper_figure << ")\n" << format_sweep_table(sw);
         if (!base.paper_note.empty()) std::cout << "paper: " << base.paper_note << "\n";
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
     }
     const auto j = run_scenario(base, out);
     const std::string jp = json_path.empty() ? stem + ".json" : json_path;
-    std::ofstream(jp) << j.dump(2) << "\n";
+    write_text_atomically(jp, j.dump(2) + "\n");
     if (!quiet) std::cout << format_table(base, j);
     std::cout << "summary: " << jp << (out.csv.empty() ? "" : ", log: " + out.csv) << "\n";
     if (plot) run_plot(plot_run_args(base, out.csv, out.weights_csv, jp, stem + ".png"));

@@ -63,6 +63,7 @@ int run_stages(TuneContext& c) {
   }
   const std::string st = wall_time_report(c, t_all);
   c.md(st);
+  c.finish_summary();
   fmt::print("{}\nwrote {}\n", st, c.path("summary.md").string());
   return 0;
 }

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "config/atomic_write.hpp"
 #include "config/cli_checks.hpp"
 #include "transport/session.hpp"
 
@@ -104,15 +105,12 @@ nlohmann::json to_json(const ChannelCounters& c) {
 }
 
 bool write_json(const std::string& path, const nlohmann::json& j, std::string* err) {
-  std::error_code ec;
-  const auto dir = std::filesystem::path(path).parent_path();
-  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
-  std::ofstream out(path);
-  if (!out) {
-    if (err) *err = "cannot write " + path;
+  try {
+    write_text_atomically(path, j.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    if (err) *err = e.what();
     return false;
   }
-  out << j.dump(2) << "\n";
   return true;
 }
 

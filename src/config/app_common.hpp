@@ -47,16 +47,21 @@ nlohmann::json to_json(const LoopSummary& s);
 nlohmann::json to_json(const RealtimeReport& r);
 nlohmann::json to_json(const ChannelCounters& c);
 
-/// Writes `j` (pretty) to `path`, creating the directory; returns false with a message on error.
+/// Writes `j` (pretty) to `path` through a temporary file renamed on success (config/atomic_write.hpp),
+/// creating the directory; returns false with a message on any error (path then untouched).
 bool write_json(const std::string& path, const nlohmann::json& j, std::string* err = nullptr);
 
-/// Exit codes shared by the three processes.
+/// Exit codes shared by the three processes (phaselead-report uses 5 for "beyond tolerance").
+/// 6-8 mean the run produced no trustworthy result even though nothing crashed.
 enum ExitCode : int {
   kExitOk = 0,
   kExitUsage = 1,          ///< bad command line / scenario
   kExitSafetyAbort = 2,    ///< aborted for safety (stale beyond the abort limit, non-finite state)
   kExitSession = 3,        ///< peer never appeared / configuration hash mismatch
   kExitRealtime = 4,       ///< --rt require and a real-time step failed
+  kExitWrite = 6,          ///< a log or statistics file could not be written completely
+  kExitNoData = 7,         ///< the run received no data message from its peer (e.g. no netshim)
+  kExitStale = 8,          ///< input was stale for more than --max-stale-fraction of the ticks
 };
 
 }  // namespace phaselead::tools

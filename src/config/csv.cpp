@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "config/atomic_write.hpp"
 #include "config/input_file.hpp"
 
 namespace phaselead::tools {
@@ -92,16 +93,15 @@ double check_uniform_time(const CsvTable& table, int t_col) {
 
 void write_csv(const std::string& path, const std::vector<std::string>& header,
                const std::vector<const std::vector<double>*>& columns) {
-  std::ofstream out(path);
-  if (!out) throw ToolError(fmt::format("{}: cannot open file for writing", path));
-  for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
-  out << '\n';
-  const std::size_t rows = columns.empty() ? 0 : columns[0]->size();
-  for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << fmt::format("{:.9g}", (*columns[c])[r]);
-    out << '\n';
-  }
-  if (!out) throw ToolError(fmt::format("{}: write failed", path));
+  write_file_atomically(path, [&](std::FILE* out) {
+    for (std::size_t i = 0; i < header.size(); ++i) fmt::print(out, "{}{}", i ? "," : "", header[i]);
+    std::fputc('\n', out);
+    const std::size_t rows = columns.empty() ? 0 : columns[0]->size();
+    for (std::size_t r = 0; r < rows; ++r) {
+      for (std::size_t c = 0; c < columns.size(); ++c) fmt::print(out, "{}{:.9g}", c ? "," : "", (*columns[c])[r]);
+      std::fputc('\n', out);
+    }
+  });
 }
 
 }  // namespace phaselead::tools

@@ -4,10 +4,12 @@
 #include <fstream>
 #include <optional>
 #include <set>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "config/atomic_write.hpp"
 #include "config/csv.hpp"
 #include "config/input_file.hpp"
 #include "config/key_ranges.hpp"
@@ -124,8 +126,7 @@ CompensatorParams load_params_file(const std::string& path, double sample_dt) {
 }
 
 void write_params_file(const std::string& path, const CompensatorParams& p, const std::string& comment) {
-  std::ofstream out(path);
-  if (!out) throw ToolError(fmt::format("{}: cannot open file for writing", path));
+  std::ostringstream out;
   std::string c = comment;
   for (std::size_t i = 0; (i = c.find('\n', i)) != std::string::npos; i += 3) c.replace(i, 1, "\n# ");
   out << "# " << c << "\n[rbmflc]\n";
@@ -134,6 +135,7 @@ void write_params_file(const std::string& path, const CompensatorParams& p, cons
                      r.grid.f_max, r.grid.df, r.lambda, r.alpha, r.delta);
   out << fmt::format("update = \"{}\"\ndecimation = {}\nxi = {}\n", to_string(r.update), p.decimation, p.xi);
   out << fmt::format("# per-update factors at update_dt = {} s\n", r.update_dt);
+  write_text_atomically(path, out.str());
 }
 
 }  // namespace phaselead::tools

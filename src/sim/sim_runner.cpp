@@ -22,21 +22,50 @@
 #include "config/delay_config.hpp"
 #include "sim/contact_report.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
 namespace phaselead::tools::sim {
 
 using nlohmann::json;
 
 namespace {
 
+// A CSV streamed during the run: written to "<path>.tmp.<pid>", renamed over `path` by commit()
+// once every byte is on disk (config/atomic_write.hpp's rule); an error or an exception leaves
+// no cut file under the final name.
 struct File {
   std::FILE* f = nullptr;
-  explicit File(const std::string& path) {
+  std::string path, tmp;
+  explicit File(const std::string& p) : path(p) {
     if (path.empty()) return;
-    f = std::fopen(path.c_str(), "w");
+    std::error_code ec;
+    const auto dir = std::filesystem::path(path).parent_path();
+    if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+    tmp = fmt::format("{}.tmp.{}", path, ::getpid());
+    f = std::fopen(tmp.c_str(), "w");
     if (!f) throw ToolError(fmt::format("cannot write '{}'", path));
     std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
   }
-  ~File() { if (f) std::fclose(f); }
+  void commit() {
+    if (!f) return;
+    const bool ok = !std::ferror(f) && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+    const bool closed = std::fclose(f) == 0;
+    f = nullptr;
+    if (!ok || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      throw ToolError(fmt::format("{}: write failed: {} (nothing written under this name)", path, std::strerror(errno)));
+    }
+  }
+  ~File() {
+    if (f) {
+      std::fclose(f);
+      std::remove(tmp.c_str());
+    }
+  }
   File(const File&) = delete;
   File& operator=(const File&) = delete;
 };
@@ -142,6 +171,8 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   }
   *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   contact.finish();
+  csv.commit();
+  wcsv.commit();
 
   const auto& ls = sim.leader_station();
   const auto& fs = sim.follower_station();
@@ -280,6 +311,8 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  csv.commit();
+  wcsv.commit();
   json j;
   j["nrmse"] = num(nrmse.nrmse());
   j["rmse_compensated_m"] = num(nrmse.rmse_compensated());

@@ -1,4 +1,5 @@
 #include "station/distributed_report.hpp"
+#include "config/atomic_write.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -132,8 +133,7 @@ nlohmann::json agreement_json(const std::vector<BilateralSample>& a, const std::
 }
 
 void write_samples_csv(const std::string& path, const std::vector<BilateralSample>& s) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw ToolError("cannot write " + path);
+  write_file_atomically(path, [&](std::FILE* f) {
   // phaselead-sim's per-tick CSV columns, so apps/scripts/plot_sim.py plots it unchanged.
   std::fputs("t,intention,xl,vl,vl_meas,xf,vf,f_operator,f_env,f_received,f_compensated,f_applied,alpha,"
              "energy,energy_after,delay_l2f_ms,delay_f2l_ms,comp_on,saturated,stale_leader,stale_follower\n", f);
@@ -143,7 +143,7 @@ void write_samples_csv(const std::string& path, const std::vector<BilateralSampl
                x.t, x.intention, x.xl, x.vl, x.vl_meas, x.xf, x.vf, x.f_operator, x.f_env, x.f_received, x.f_compensated,
                x.f_applied, x.alpha, x.energy, x.energy_after, x.delay_l2f < 0 ? nan : 1e3 * x.delay_l2f, x.delay_f2l < 0 ? nan : 1e3 * x.delay_f2l, int(x.compensator_on),
                int(x.saturated), int(x.stale_leader), int(x.stale_follower));
-  std::fclose(f);
+  });
 }
 
 }  // namespace phaselead::tools

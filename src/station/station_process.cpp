@@ -12,6 +12,7 @@
 #include "phaselead/rt/periodic_loop.hpp"
 #include "transport/session.hpp"
 #include "transport/station_log_messages.hpp"
+#include "config/atomic_write.hpp"
 #include "station/station_runtime.hpp"
 
 namespace phaselead::tools {
@@ -32,8 +33,7 @@ ValidationParams validation_for(const BilateralSimConfig& c, std::int64_t hash) 
 }
 
 void write_leader_csv(const std::string& path, const std::vector<LeaderLogRow>& rows, std::int64_t n) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + path);
+  write_file_atomically(path, [&](std::FILE* f) {
   std::fputs("tick,t,intention,xl,vl,vl_meas,f_operator,f_received,f_compensated,f_applied,alpha,energy,"
              "energy_after,delay_f2l,stale_gain,compensator_on,saturated,stale_leader,wake_latency_us\n", f);
   for (std::int64_t i = 0; i < n; ++i) {
@@ -45,19 +45,18 @@ void write_leader_csv(const std::string& path, const std::vector<LeaderLogRow>& 
                r.f_applied, r.alpha, r.energy, r.energy_after, std::isfinite(r.delay_f2l) ? r.delay_f2l : -1.0, r.stale_gain, int(r.compensator_on),
                int(r.saturated), int(r.stale), r.wake_latency_ns / 1000.0);
   }
-  std::fclose(f);
+  });
 }
 
 void write_follower_csv(const std::string& path, const std::vector<FollowerLogRow>& rows, std::int64_t n) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error("cannot write " + path);
+  write_file_atomically(path, [&](std::FILE* f) {
   std::fputs("tick,t,xf,vf,f_env,f_env_meas,target,delay_l2f,stale_follower,wake_latency_us\n", f);
   for (std::int64_t i = 0; i < n; ++i) {
     const auto& r = rows[static_cast<std::size_t>(i)];
     fmt::print(f, "{},{:.3f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g},{},{:.3f}\n", r.tick, r.t, r.xf, r.vf, r.f_env,
                r.f_env_meas, r.target, std::isfinite(r.delay_l2f) ? r.delay_l2f : -1.0, int(r.stale), r.wake_latency_ns / 1000.0);
   }
-  std::fclose(f);
+  });
 }
 
 /// Stale episodes of the leader from its log: when the input went stale, when the reflected
@@ -262,9 +261,15 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   const auto dir = std::filesystem::path(opt.common.log_dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
+  std::string write_error;
+  std::uint64_t received = 0, stale_ticks = 0;
+  std::int64_t ticks = 0;
   try {
     if (leader) {
       const auto& c = lrt->station().counters();
+      received = c.received;
+      stale_ticks = c.stale_ticks;
+      ticks = lrt->logged();
       j["ticks_logged"] = lrt->logged();
       j["station"] = {{"received", c.received}, {"rejected", c.rejected}, {"out_of_order", c.out_of_order},
                       {"stale_ticks", c.stale_ticks}, {"stale_events", c.stale_events}};
@@ -279,6 +284,9 @@ int run_station_process(StationRole role, const StationOptions& opt) {
       publish_station_log(*comm, true, read_csv((dir / "leader.csv").string()), hash, session.instance_id());
     } else {
       const auto& c = frt->station().counters();
+      received = c.received;
+      stale_ticks = c.stale_ticks;
+      ticks = frt->logged();
       j["ticks_logged"] = frt->logged();
       j["station"] = {{"received", c.received}, {"rejected", c.rejected}, {"out_of_order", c.out_of_order},
                       {"stale_ticks", c.stale_ticks}, {"stale_events", c.stale_events}};
@@ -287,13 +295,25 @@ int run_station_process(StationRole role, const StationOptions& opt) {
       write_follower_csv((dir / "follower.csv").string(), frt->log(), frt->logged());
       publish_station_log(*comm, false, read_csv((dir / "follower.csv").string()), hash, session.instance_id());
     }
+  } catch (const std::exception& e) {
+    write_error = e.what();
+  }
+  // The verdict (documented exit codes, config/app_common.hpp): a run without a single data
+  // message, or stale for more than --max-stale-fraction of its ticks, is not a result.
+  const double stale_fraction = ticks > 0 ? static_cast<double>(stale_ticks) / static_cast<double>(ticks) : 1.0;
+  const bool no_data = received == 0;
+  const bool too_stale = stale_fraction > opt.max_stale_fraction;
+  j["verdict"] = {{"data_messages_received", received}, {"stale_fraction", stale_fraction},
+                  {"max_stale_fraction", opt.max_stale_fraction}, {"no_data", no_data}, {"too_stale", too_stale},
+                  {"log_write_error", write_error}};
+  try {
     for (const auto& [ch, c] : comm->channel_counters()) j["channels"][ch] = to_json(*c);
     j["peers"] = {{"leader_restarts", session.peer(Session::Msg::ROLE_LEADER).restarts},
                   {"follower_restarts", session.peer(Session::Msg::ROLE_FOLLOWER).restarts}};
     std::string err;
     if (!write_json((dir / fmt::format("{}_stats.json", name)).string(), j, &err)) throw std::runtime_error(err);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "phaselead-{}: {}\n", name, e.what());
+    write_error += (write_error.empty() ? "" : "; ") + std::string(e.what());
   }
   const auto s = stats->summary();
   say(fmt::format("{} ticks, wake-up latency min {:.1f} avg {:.1f} p99 {:.1f} p99.9 {:.1f} max {:.1f} us, "
@@ -303,6 +323,20 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   if (aborted) {
     fmt::print(stderr, "phaselead-{}: ABORTED for safety: {}\n", name, j["abort_reason"].get<std::string>());
     return kExitSafetyAbort;
+  }
+  if (!write_error.empty()) {
+    fmt::print(stderr, "phaselead-{}: FAILED to write the logs: {}\n", name, write_error);
+    return kExitWrite;
+  }
+  if (no_data) {
+    fmt::print(stderr, "phaselead-{}: FAILED: no data message received from the {} in {} ticks (is the netshim "
+                       "running?)\n", name, leader ? "follower" : "leader", ticks);
+    return kExitNoData;
+  }
+  if (too_stale) {
+    fmt::print(stderr, "phaselead-{}: FAILED: input stale for {:.1f} % of the ticks (limit --max-stale-fraction {})\n",
+               name, 100.0 * stale_fraction, opt.max_stale_fraction);
+    return kExitStale;
   }
   return kExitOk;
 }

@@ -18,6 +18,7 @@ struct StationOptions {
   double abort_after_stale_s{0};  ///< leader: abort (exit 2) after this long stale; 0 = never
   double start_delay_s{0.5};      ///< leader: epoch = handshake + this
   double linger_s{0.3};           ///< keep heartbeating this long after the run (peers see DONE)
+  double max_stale_fraction{0.5}; ///< exit kExitStale when stale for more than this share of ticks
 };
 
 /// Why the phase offset: the netshim releases each message at the receivers' first tick
@@ -29,7 +30,10 @@ struct StationOptions {
 /// --duration). The configuration hash is taken over the effective table.
 sim::Scenario load_distributed_scenario(const DistributedOptions& o);
 
-/// Runs the whole process; returns the exit code (ExitCode).
+/// Runs the whole process; returns the exit code (ExitCode): besides the usage / session / RT
+/// codes, kExitWrite when a log could not be written completely (files are written through a
+/// temporary and renamed), kExitNoData without a single accepted data message, kExitStale when
+/// the input was stale for more than max_stale_fraction of the ticks.
 int run_station_process(StationRole role, const StationOptions& opt);
 
 }  // namespace phaselead::tools

@@ -67,4 +67,37 @@ CellMap read_cells(const std::string& path, int signals) {
   return out;
 }
 
+void check_cells(const CellMap& cells, const std::string& path, const SearchSpace& space, double dt, int starts,
+                 int maxeval) {
+  constexpr double kRel = 1e-6;  // the file stores 17 significant digits; time constants 6
+  for (const auto& [key, r] : cells) {
+    auto bad = [&](const std::string& what) {
+      throw ToolError(fmt::format("{}: cell f_max {} Hz, delay {} ms: {} (not what this configuration produces; "
+                                  "use --fresh)", path, r.f_max, r.delay_ms, what));
+    };
+    if (!(r.f_max > 0 && r.f_max <= 1e3) || !(r.delay_ms >= 0 && r.delay_ms <= 1e4)) bad("cell outside any grid");
+    for (const auto& [name, v] : {std::pair{"alpha", r.p.alpha}, std::pair{"lambda", r.p.lambda}}) {
+      if (!(v > 0 && v < 1)) bad(fmt::format("{} = {} is not in (0, 1)", name, v));
+      const double tau = time_constant_from_factor(v, dt);
+      if (!(tau >= space.tau_min_s * (1 - kRel) && tau <= space.tau_max_s * (1 + kRel)))
+        bad(fmt::format("{} = {} has time constant {} s outside the searched [{}, {}] s", name, v, tau,
+                        space.tau_min_s, space.tau_max_s));
+    }
+    if (space.tune_delta) {
+      if (!(r.p.delta >= space.delta_min * (1 - kRel) && r.p.delta <= space.delta_max * (1 + kRel)))
+        bad(fmt::format("delta = {} outside the searched [{}, {}]", r.p.delta, space.delta_min, space.delta_max));
+    } else if (!(std::abs(r.p.delta - space.delta_fixed) <= kRel * std::abs(space.delta_fixed))) {
+      bad(fmt::format("delta = {} but --delta is {}", r.p.delta, space.delta_fixed));
+    }
+    for (const auto& [name, v] : {std::pair{"nc_steady_pooled", r.nc_steady}, std::pair{"rmse_m", r.rmse},
+                                  std::pair{"nc_exact_pooled", r.nc_exact_pooled}, std::pair{"seconds", r.seconds}})
+      if (!(std::isfinite(v) && v >= 0)) bad(fmt::format("{} = {} is not a finite value >= 0", name, v));
+    for (std::size_t j = 0; j < r.nc_sig.size(); ++j)
+      if (!(std::isfinite(r.nc_sig[j]) && r.nc_sig[j] >= 0)) bad(fmt::format("nc_sig{} = {} is not >= 0", j, r.nc_sig[j]));
+    if (!(r.evals >= 1 && static_cast<double>(r.evals) <= static_cast<double>(starts) * maxeval))
+      bad(fmt::format("evals = {} outside [1, starts x maxeval = {}]", r.evals, static_cast<double>(starts) * maxeval));
+    if (!(r.near_best >= 0 && r.near_best <= starts)) bad(fmt::format("near_best = {} outside [0, {}]", r.near_best, starts));
+  }
+}
+
 }  // namespace phaselead::tools

@@ -32,4 +32,12 @@ std::string cell_line(const CellRow& r, double dt);
 /// cell_header(signals) (another configuration wrote it).
 CellMap read_cells(const std::string& path, int signals);
 
+/// Checks every stored cell against the configuration that must have produced it (a resumed run
+/// trusts these rows): α, λ in (0, 1) with time constants inside [tau_min_s, tau_max_s] at `dt`, δ
+/// inside the searched range (or equal to the fixed δ), NC / RMSE finite and >= 0, evaluations in
+/// [1, starts × maxeval], starts near the best in [0, starts]. Throws ToolError naming the file,
+/// the cell and the value (use --fresh).
+void check_cells(const CellMap& cells, const std::string& path, const SearchSpace& space, double dt, int starts,
+                 int maxeval);
+
 }  // namespace phaselead::tools

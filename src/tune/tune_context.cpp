@@ -9,8 +9,10 @@
 
 #include <fmt/format.h>
 
+#include "config/atomic_write.hpp"
 #include "config/csv.hpp"
 #include "phaselead/sim/signal_corpus.hpp"
+#include "tune/tune_cells.hpp"
 
 namespace phaselead::tools {
 
@@ -20,6 +22,15 @@ using json = nlohmann::json;
 void TuneContext::md(const std::string& s) {
   summary_md << s;
   summary_md.flush();
+  if (!summary_md) throw ToolError(path("summary.md.partial").string() + ": write failed");
+}
+
+void TuneContext::finish_summary() {
+  summary_md.close();
+  if (summary_md.fail()) throw ToolError(path("summary.md.partial").string() + ": write failed");
+  std::error_code ec;
+  std::filesystem::rename(path("summary.md.partial"), path("summary.md"), ec);
+  if (ec) throw ToolError(path("summary.md").string() + ": " + ec.message());
 }
 
 double now_s() {
@@ -134,8 +145,16 @@ void make_tune_context(TuneContext& c, const TuneOptions& options, const std::st
     if (old != c.config)
       throw ToolError(cfg.string() + ": the stored cells were made with a different configuration; use --fresh or another --out");
   }
-  std::ofstream(cfg) << c.config.dump(2) << "\n";
-  c.summary_md.open(c.path("summary.md"));
+  // Stored cells are checked before anything is written: a failed resume leaves every finished
+  // result as it was.
+  if (!o.fresh && fs::exists(c.path("cells.csv")))
+    check_cells(read_cells(c.path("cells.csv").string(), c.train.signals()), c.path("cells.csv").string(), o.space,
+                c.train.dt, o.ms.starts, o.ms.maxeval);
+  write_text_atomically(cfg.string(), c.config.dump(2) + "\n");
+  // summary.md is built as summary.md.partial and renamed by finish_summary() when the run
+  // completes: an earlier complete summary is never truncated by a failed or interrupted run.
+  c.summary_md.open(c.path("summary.md.partial"));
+  if (!c.summary_md) throw ToolError(c.path("summary.md.partial").string() + ": cannot open for writing");
   c.md(fmt::format(
             "# phaselead-tune summary\n\nCommand: `{}`\n\nTraining: {} signals × {:.0f} s ({}), held-out: {} × {:.0f} s "
             "({}), {} Hz, noise {} m, warm-up {} s. Search: τ_α, τ_λ ∈ [{}, {}] s (log), δ {}; NLopt {} from {} seeded "

@@ -50,8 +50,10 @@ struct TuneContext {
   [[nodiscard]] std::filesystem::path path(const std::string& name) const {
     return std::filesystem::path(o.out) / name;
   }
-  /// Appends to summary.md (flushed: an interrupted run keeps what it wrote).
+  /// Appends to summary.md.partial (flushed: an interrupted run keeps what it wrote there).
   void md(const std::string& s);
+  /// The run completed: summary.md.partial becomes summary.md.
+  void finish_summary();
 };
 
 /// Validates `o`, builds the signal sets, creates the output directory (refusing to resume cells
