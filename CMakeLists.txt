@@ -59,3 +59,6 @@ endif()
 if(PHASELEAD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(PHASELEAD_BUILD_APPS)
+  add_subdirectory(fuzz)  # corpus replay in every build; libFuzzer binaries with the 'fuzz' preset
+endif()

@@ -1,6 +1,7 @@
 #include "transport/message_validation.hpp"
 
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace phaselead::tools {
@@ -44,8 +45,35 @@ Reject values(const std::vector<double>& v, double limit) {
   return Reject::accepted;
 }
 
+// The LCM-generated decoders resize their arrays to the count fields before they check the
+// buffer length: a 60-byte packet claiming num_dof = 2^31 - 1 would allocate tens of GB, and a
+// negative count throws std::length_error on the comm thread (found by fuzz/fuzz_message_decode).
+// So the counts are read from the raw big-endian bytes and bounded before decoding.
+constexpr int kNumDofOffset = 8 + 5 * 8;  // fingerprint, utime, seq, config_hash, tick, instance_id
+std::int32_t be32(const unsigned char* p) noexcept {
+  return static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
+                                   (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
+}
+Reject bounded_counts(const void* data, int size, bool has_weights, std::int64_t fingerprint) noexcept {
+  const int need = kNumDofOffset + (has_weights ? 8 : 4);
+  if (!data || size < need) return Reject::decode_failed;
+  const auto* b = static_cast<const unsigned char*>(data);
+  std::uint64_t fp = 0;
+  for (int i = 0; i < 8; ++i) fp = (fp << 8) | b[i];
+  if (static_cast<std::int64_t>(fp) != fingerprint) return Reject::decode_failed;  // another type
+  const std::int32_t dof = be32(b + kNumDofOffset);
+  if (dof < 1 || dof > kWireMaxDof) return Reject::wrong_size;
+  if (has_weights) {
+    const std::int32_t w = be32(b + kNumDofOffset + 4);
+    if (w < 1 || w > kWireMaxWeights) return Reject::wrong_size;
+  }
+  return Reject::accepted;
+}
+
 template <class L>
 Reject decode(const void* data, int size, L& m) {
+  constexpr bool kWeights = std::is_same_v<L, phaselead_lcm::lcmt_follower_weights>;
+  if (const Reject r = bounded_counts(data, size, kWeights, L::getHash()); r != Reject::accepted) return r;
   const int used = m.decode(data, 0, size);
   if (used < 0) return Reject::decode_failed;
   if (used != size) return Reject::wrong_size;

@@ -1,0 +1,80 @@
+// libFuzzer harness: decode + validation of every message a station or the shim receives
+// (transport/message_validation.hpp) and the SESSION decoder. The first byte picks the type;
+// the rest is the received buffer. Checks: no crash, no sanitizer report, and an accepted
+// message really satisfies what validation promises (finite, in range, right sizes).
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+
+#include "phaselead_lcm/lcmt_session.hpp"
+#include "transport/message_validation.hpp"
+
+using namespace phaselead::tools;
+
+namespace {
+constexpr std::int64_t kHash = 0x1dc989b94c4f4dc2;
+constexpr std::int64_t kNowUs = 1'000'000'000;
+
+ValidationParams params(int weights) {
+  ValidationParams p;
+  p.config_hash = kHash;
+  p.num_dof = 1;
+  p.num_weights = weights;
+  return p;
+}
+void require(bool ok) {
+  if (!ok) std::abort();  // a broken promise of decode_validate: reported as a crash
+}
+template <std::size_t N>
+void finite_within(const std::array<double, N>& v, int n, double limit) {
+  for (int i = 0; i < n; ++i) require(std::isfinite(v[static_cast<std::size_t>(i)]) && std::abs(v[static_cast<std::size_t>(i)]) <= limit);
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size < 1 || size > (1u << 20)) return 0;
+  const int n = static_cast<int>(size - 1);
+  const std::uint8_t* buf = data + 1;
+  SequenceTracker seq;
+  switch (data[0] % 4) {
+    case 0: {
+      WireLeaderState out;
+      const ValidationParams p = params(0);
+      if (decode_validate(buf, n, kNowUs, p, seq, out) == Reject::accepted) {
+        require(out.h.num_dof == 1);
+        finite_within(out.position, 1, p.max_abs_position_m);
+        finite_within(out.velocity, 1, p.max_abs_velocity_mps);
+        require(out.h.utime <= kNowUs + p.future_tolerance_us);
+      }
+      break;
+    }
+    case 1: {
+      WireFollowerForce out;
+      const ValidationParams p = params(0);
+      if (decode_validate(buf, n, kNowUs, p, seq, out) == Reject::accepted) {
+        require(out.h.num_dof == 1);
+        finite_within(out.force, 1, p.max_abs_force_n);
+        finite_within(out.position, 1, p.max_abs_position_m);
+      }
+      break;
+    }
+    case 2: {
+      static WireFollowerWeights out;  // 6 kB: not on the fuzzer's stack
+      const ValidationParams p = params(61);
+      if (decode_validate(buf, n, kNowUs, p, seq, out) == Reject::accepted) {
+        require(out.num_weights == 61 && out.h.num_dof == 1);
+        for (int k = 0; k < 61; ++k) require(std::isfinite(out.weights[static_cast<std::size_t>(k)]));
+        finite_within(out.force, 1, p.max_abs_force_n);
+      }
+      break;
+    }
+    default: {
+      phaselead_lcm::lcmt_session m;
+      const int used = m.decode(buf, 0, n);
+      require(used <= n);
+      break;
+    }
+  }
+  return 0;
+}
