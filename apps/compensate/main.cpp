@@ -40,8 +40,10 @@ int main(int argc, char** argv) {
   app.add_flag("--explain", o.explain,
                "adaptive: print how long each bank member carried the mixture and its mean weight; add NAME_leader to "
                "the output CSV");
-  app.add_option("--output-min", o.limits.min, "physical lower output limit, every predictor (e.g. 0 for a contact force)");
-  app.add_option("--output-max", o.limits.max, "physical upper output limit (saturation), every predictor");
+  app.add_option("--output-min", o.limits.min, "physical lower output limit, every predictor (e.g. 0 for a contact force)")
+      ->check(finite_in(-1e12, 1e12));
+  app.add_option("--output-max", o.limits.max, "physical upper output limit (saturation), every predictor")
+      ->check(finite_in(-1e12, 1e12));
   app.add_option("--preset", o.preset, std::string("base parameters: ") + tools::preset_names());
   app.add_option("--params", o.params, "TOML parameter file with an [rbmflc] table (e.g. from phaselead-tune)");
   app.add_option("--xi", o.xi, "compensation factor xi (eq. 17), >= 0; default 1.2")->check(finite_in(0, 10));

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "config/cli_checks.hpp"
 #include "config/csv.hpp"
 #include "phaselead/compensation/adaptive_compensator.hpp"
 #include "phaselead/compensation/baseline_predictors.hpp"
@@ -49,11 +50,11 @@ int main(int argc, char** argv) {
   app.add_option("--first-seed", o.first_seed,
                  fmt::format("first seed (default {}: held out; seeds below {} are for tuning)", o.first_seed,
                              sg::kHeldOutSeedBase));
-  app.add_option("--seeds", o.seeds, "seeds per kind")->check(CLI::Range(1, 1000));
-  app.add_option("--duration-s", o.duration_s, "signal length [s]")->check(CLI::Range(5.0, 3600.0));
-  app.add_option("--rate-hz", o.rate_hz, "sample rate [Hz]")->check(CLI::Range(10.0, 1e5));
-  app.add_option("--warmup-s", o.warmup_s, "seconds excluded from the metrics")->check(CLI::Range(0.0, 60.0));
-  app.add_option("--delays-ms", o.delays_ms, "one-way delays [ms]")->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--seeds", o.seeds, "seeds per kind")->check(phaselead::tools::finite_in(1, 1000));
+  app.add_option("--duration-s", o.duration_s, "signal length [s]")->check(phaselead::tools::finite_in(5.0, 3600.0));
+  app.add_option("--rate-hz", o.rate_hz, "sample rate [Hz]")->check(phaselead::tools::finite_in(10.0, 1e5));
+  app.add_option("--warmup-s", o.warmup_s, "seconds excluded from the metrics")->check(phaselead::tools::finite_in(0.0, 60.0));
+  app.add_option("--delays-ms", o.delays_ms, "one-way delays [ms]")->check(phaselead::tools::finite_in(0.0, 1000.0));
   app.add_flag("--members", o.members, "also print every bank member alone");
   app.add_flag("--force-limits", o.force_limits, "contact-force kind: output limited to >= 0 for every predictor");
   app.add_option("--markdown", o.markdown, "also write the table to this file");
