@@ -122,7 +122,7 @@ TEST(TuneContext, RejectsBadOptionsWithOneLine) {
   o = tiny(out);
   EXPECT_EQ(error_of(o), "");
   EXPECT_TRUE(fs::exists(fs::path(out) / "tune_config.json"));
-  EXPECT_TRUE(fs::exists(fs::path(out) / "summary.md"));
+  EXPECT_TRUE(fs::exists(fs::path(out) / "summary.md.partial"));
   fs::remove_all(out);
 }
 
@@ -174,7 +174,7 @@ TEST(TuneStages, EachStageWritesItsOutputsAndTheGridResumes) {
   EXPECT_TRUE(lms);
   EXPECT_TRUE(two_port);
   const std::string md = [&] {
-    std::ifstream f(out / "summary.md");
+    std::ifstream f(out / "summary.md.partial");
     return std::string(std::istreambuf_iterator<char>(f), {});
   }();
   for (const char* section : {"ANC per f_max", "Tuned preset", "Fig. 10", "Fig. 14", "Predictor study"})

@@ -26,10 +26,14 @@ void write_file_atomically(const std::string& path, const std::function<void(std
   };
   try {
     body(f);
-  } catch (...) {
+  } catch (const ToolError&) {
     std::fclose(f);
     std::remove(tmp.c_str());
     throw;
+  } catch (const std::exception& e) {  // e.g. fmt::print's std::system_error on a full disk
+    std::fclose(f);
+    std::remove(tmp.c_str());
+    throw ToolError(fmt::format("{}: write failed: {} (nothing written under this name)", path, e.what()));
   }
   if (std::ferror(f)) fail("write failed", errno ? errno : EIO);
   if (std::fflush(f) != 0) fail("write failed", errno);
