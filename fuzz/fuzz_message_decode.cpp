@@ -1,13 +1,17 @@
 // libFuzzer harness: decode + validation of every message a station or the shim receives
 // (transport/message_validation.hpp) and the SESSION decoder. The first byte picks the type;
-// the rest is the received buffer. Checks: no crash, no sanitizer report, and an accepted
+// the rest is the received buffer. First byte 0xA5: the tag check every message gets first on
+// an authenticated link (transport/message_auth.hpp); it must accept only what the key signed,
+// so the fuzzer may mutate a signed seed but never produce an accepted variant of it. Checks: no crash, no sanitizer report, and an accepted
 // message really satisfies what validation promises (finite, in range, right sizes).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 
 #include "phaselead_lcm/lcmt_session.hpp"
+#include "transport/message_auth.hpp"
 #include "transport/message_validation.hpp"
 
 using namespace phaselead::tools;
@@ -37,6 +41,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int n = static_cast<int>(size - 1);
   const std::uint8_t* buf = data + 1;
   SequenceTracker seq;
+  if (data[0] == 0xA5) {
+    static const MessageAuthenticator auth{[] {
+      SessionKey k;  // the key of the committed seeds auth_*: bytes 0..31, key id 1
+      k.key_id = 1;
+      for (std::size_t i = 0; i < k.secret.size(); ++i) k.secret[i] = static_cast<unsigned char>(i);
+      return k;
+    }()};
+    const Reject r = auth.check_encoded(buf, size - 1);
+    if (r == Reject::accepted) {
+      // sign and check agree: re-signing an accepted message reproduces it byte for byte.
+      static unsigned char copy[1 << 12];
+      require(size - 1 <= sizeof copy);
+      std::memcpy(copy, buf, size - 1);
+      auth.sign_encoded(copy, size - 1);
+      require(std::memcmp(copy, buf, size - 1) == 0);
+    }
+    return 0;
+  }
   switch (data[0] % 4) {
     case 0: {
       WireLeaderState out;

@@ -1,6 +1,7 @@
 # Integration tests of the distributed processes (tests/distributed_integration.sh): private
 # network namespaces, so they need root; without it they are reported as skipped with the reason.
-if(TARGET phaselead-leader AND TARGET phaselead-follower AND TARGET phaselead-netshim AND TARGET phaselead-report)
+if(TARGET phaselead-leader AND TARGET phaselead-follower AND TARGET phaselead-netshim AND TARGET phaselead-report
+   AND TARGET phaselead-keygen)
   foreach(case vs_sim vs_sim_two_port two_hosts lcm_logger lcm_report follower_killed no_shim hash_mismatch bad_messages)
     add_test(NAME distributed.${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_integration.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${case})

@@ -24,7 +24,7 @@ if [ "$(id -u)" != 0 ]; then
   echo "SKIPPED: distributed integration tests need root (unshare -n / ip netns for private networks)"
   exit 77
 fi
-for t in leader follower netshim report; do
+for t in leader follower netshim report keygen; do
   [ -x "$B/$t/phaselead-$t" ] || { echo "SKIPPED: $B/$t/phaselead-$t not built"; exit 77; }
 done
 OUT="$(mktemp -d /tmp/phaselead-dist-XXXXXX)"
@@ -36,6 +36,9 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for f in "$OUT"/*.log; do echo "--- $f"; tail -5 "$f"; done; exit 1; }
+# Authenticated links: one pre-shared session key for every process of the test (mode 0600).
+"$B/keygen/phaselead-keygen" "$OUT/session.key" > /dev/null || fail "phaselead-keygen"
+export PHASELEAD_KEY_FILE="$OUT/session.key"
 
 # Runs a command in a fresh private netns (lo + multicast route).
 in_netns() { unshare -n bash -c 'ip link set lo up multicast on && ip route add 224.0.0.0/4 dev lo && exec "$@"' _ "$@"; }
@@ -192,15 +195,21 @@ hash_mismatch)
 bad_messages)
   # A rogue publisher floods the leader's delayed force channel with bad messages during a run:
   # all are rejected by reason and counted, none applied; the run still equals the simulator.
+  # Run --insecure, so the unsigned junk reaches the content checks (with a key every one of them
+  # would be rejected as unauthenticated first: see the hostile_* cases).
   INJ="$B/latency/phaselead-latency"
   [ -x "$INJ" ] || { echo "SKIPPED: $INJ not built"; exit 77; }
+  unset PHASELEAD_KEY_FILE
   in_netns bash -c '
     B=$1; S=$2; D=$3; shift 3
     "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
     "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
     "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
     sleep 2; "$B/latency/phaselead-latency" inject --channel PHASELEAD_FOLLOWER_FORCE_DELAYED > "$D/inject.log" 2>&1
-    wait $LE; RL=$?; wait $FO; wait $SH; exit $RL' _ "$B" "$SCEN" "$OUT" "${ARGS[@]}" || fail "run failed"
+    wait $LE; RL=$?; wait $FO; wait $SH; exit $RL' _ "$B" "$SCEN" "$OUT" "${ARGS[@]}" --insecure || fail "run failed"
+  for p in leader follower netshim; do
+    grep -q "INSECURE" "$OUT/$p.log" || fail "phaselead-$p did not announce --insecure"
+  done
   /usr/bin/python3 - "$OUT" <<'PY' || fail "rejection counters"
 import json, sys
 c = json.load(open(f"{sys.argv[1]}/leader_stats.json"))["channels"]["PHASELEAD_FOLLOWER_FORCE_DELAYED"]

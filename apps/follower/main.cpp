@@ -3,7 +3,8 @@
 // real-time thread, talking LCM through a communication thread.
 //   phaselead-follower scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY] ...
 // Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT,
-// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction.
+// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction,
+// 9 security alarm (forged / unauthenticated / replayed / unbound messages were rejected).
 #include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
 
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{"phaselead-follower: follower station (HD2 + wall + PD/ELFC + two-port decomposer) over LCM at 1 kHz"};
   StationOptions opt;
   opt.common.add_to(app);
+  opt.common.add_auth_to(app);
   app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]")
       ->check(finite_in(0, 900));
   app.add_option("--max-stale-fraction", opt.max_stale_fraction,

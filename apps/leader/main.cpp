@@ -4,7 +4,8 @@
 //   phaselead-leader scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY]
 //                    [--priority P] [--cpu C] [--log-dir DIR] [--abort-after-stale S] ...
 // Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT,
-// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction.
+// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction,
+// 9 security alarm (forged / unauthenticated / replayed / unbound messages were rejected).
 #include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
 
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{"phaselead-leader: leader station (operator + rehab robot + compensator + M-TDPC) over LCM at 1 kHz"};
   StationOptions opt;
   opt.common.add_to(app);
+  opt.common.add_auth_to(app);
   app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]")
       ->check(finite_in(0, 900));
   app.add_option("--abort-after-stale", opt.abort_after_stale_s,

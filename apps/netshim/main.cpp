@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   DistributedOptions opt;
   opt.priority = 70;
   opt.add_to(app);
+  opt.add_auth_to(app);
   double exit_after = 1.0;
   double release_grid_us = 1000;
   app.add_option("--release-grid-us", release_grid_us,
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
 
   try {
     LcmComm::Params cp{opt.lcm_url, opt.prefix};
+    cp.auth = opt.authenticator("phaselead-netshim");
     cp.rt_priority = opt.rt == "off" ? 0 : std::max(1, opt.priority - 5);
     LcmComm comm(cp);
     NetShim shim(comm, params, hash, name);
@@ -78,15 +80,27 @@ int main(int argc, char** argv) {
     j["realtime"] = to_json(rt);
     j["config_hash"] = fmt::format("{:016x}", hash);
     j["scenario"] = name;
+    for (const auto& [ch, c] : comm.channel_counters()) j["channels"][ch] = to_json(*c);
+    std::string alarms;
+    const std::uint64_t n_alarms = security_alarms(comm, &alarms);
+    j["security_alarms"] = n_alarms;
     const std::string path = (std::filesystem::path(opt.log_dir) / "netshim_stats.json").string();
     std::string err;
-    if (!write_json(path, j, &err)) std::cerr << "phaselead-netshim: " << err << "\n";
+    if (!write_json(path, j, &err)) {
+      std::cerr << "phaselead-netshim: " << err << "\n";
+      return kExitWrite;
+    }
     if (!opt.quiet) {
       const auto& l = j["lateness_us"];
       fmt::print("netshim: L->F forwarded {} lost {} | F->L forwarded {} lost {} | lateness p50 {:.1f} p99 {:.1f} max {:.1f} us -> {}\n",
                  j["leader_to_follower"]["forwarded"].get<std::uint64_t>(), j["leader_to_follower"]["lost_by_model"].get<std::uint64_t>(),
                  j["follower_to_leader"]["forwarded"].get<std::uint64_t>(), j["follower_to_leader"]["lost_by_model"].get<std::uint64_t>(),
                  l["p50"].get<double>(), l["p99"].get<double>(), l["max"].get<double>(), path);
+    }
+    if (n_alarms > 0) {
+      std::cerr << "phaselead-netshim: SECURITY ALARM: messages that were not the session's own were received "
+                   "and dropped: " << alarms << "\n";
+      return kExitSecurity;
     }
   } catch (const std::exception& e) {
     std::cerr << "phaselead-netshim: " << e.what() << "\n";

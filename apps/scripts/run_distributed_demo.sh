@@ -37,7 +37,7 @@ HALF=$(/usr/bin/python3 -c "print($SECS/2)")
 ARGS=(--duration "$SECS" --set "compensator.switch_on_s=$HALF" --set "compensator.xi=1.2")
 EXTRA=(${PHASELEAD_DEMO_ARGS:-})
 
-for t in leader follower netshim report; do
+for t in leader follower netshim report keygen; do
   [ -x "$BUILD/apps/$t/phaselead-$t" ] || { echo "missing $BUILD/apps/$t/phaselead-$t: build first (cmake --build $BUILD)"; exit 1; }
 done
 
@@ -52,6 +52,15 @@ if [ "$(id -u)" = 0 ] && [ -z "${PHASELEAD_IN_NETNS:-}" ]; then
 fi
 if [ -z "${PHASELEAD_IN_NETNS:-}" ]; then
   echo "== not root: no private network namespace; using the host's lo with ttl=0 (needs a multicast route on lo)"
+fi
+
+# Authenticated links: a fresh pre-shared session key for this demo (mode 0600), unless the
+# caller gives one in PHASELEAD_KEY_FILE (or --insecure in PHASELEAD_DEMO_ARGS).
+if [ -z "${PHASELEAD_KEY_FILE:-}" ] && [[ " ${EXTRA[*]} " != *" --insecure "* ]]; then
+  mkdir -p "$OUT"
+  rm -f "$OUT/session.key"
+  "$BUILD/apps/keygen/phaselead-keygen" "$OUT/session.key" > /dev/null || { echo "phaselead-keygen failed"; exit 1; }
+  export PHASELEAD_KEY_FILE="$OUT/session.key"
 fi
 
 if [ "$SPY" = 1 ]; then

@@ -9,6 +9,8 @@
 
 #include "config/atomic_write.hpp"
 #include "config/cli_checks.hpp"
+#include "config/csv.hpp"
+#include "transport/session_key.hpp"
 #include "transport/session.hpp"
 
 namespace phaselead::tools {
@@ -29,6 +31,44 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--seed", seed, "master seed (overrides scenario.seed, as phaselead-sim --seed)")
       ->check(finite_in(0, 9007199254740992.0, true));
   app.add_flag("-q,--quiet", quiet, "less console output");
+}
+
+void DistributedOptions::add_auth_to(CLI::App& app) {
+  app.add_option("--key", key_file,
+                 "pre-shared session key file (phaselead-keygen FILE; mode 0600): every message is "
+                 "signed and checked")
+      ->envname("PHASELEAD_KEY_FILE");
+  app.add_flag("--insecure", insecure, "run without a key: messages are NOT authenticated (anyone on the network "
+                                       "can forge them); announced at every start");
+}
+
+std::shared_ptr<const MessageAuthenticator> DistributedOptions::authenticator(const std::string& program) const {
+  if (insecure && !key_file.empty())
+    throw ToolError("--insecure and a key (--key or PHASELEAD_KEY_FILE) exclude each other");
+  if (insecure) {
+    fmt::print(stderr, "{}: INSECURE: --insecure given, messages are neither signed nor checked; anyone on "
+                       "the network can forge the force the operator feels\n", program);
+    return nullptr;
+  }
+  if (key_file.empty())
+    throw ToolError("no session key: give --key FILE (make one with phaselead-keygen FILE) or PHASELEAD_KEY_FILE, "
+                    "or run unauthenticated with --insecure");
+  return std::make_shared<const MessageAuthenticator>(load_key_file(key_file));
+}
+
+std::uint64_t security_alarms(const LcmComm& comm, std::string* summary) {
+  std::uint64_t total = 0;
+  std::string s;
+  for (const auto& [ch, c] : comm.channel_counters()) {
+    for (int i = 1; i < static_cast<int>(Reject::kCount); ++i) {
+      const auto r = static_cast<Reject>(i);
+      if (!is_security_alarm(r) || c->get(r) == 0) continue;
+      total += c->get(r);
+      s += fmt::format("{}{} {} x {}", s.empty() ? "" : ", ", ch, to_string(r), c->get(r));
+    }
+  }
+  if (summary) *summary = s;
+  return total;
 }
 
 std::vector<std::string> DistributedOptions::overrides() const {

@@ -3,6 +3,7 @@
 // SIGINT/SIGTERM handling, the configuration hash, and JSON for loop statistics.
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,14 @@ struct DistributedOptions {
   std::vector<std::string> sets;        ///< --set section.key=value (phaselead-sim's overrides)
   std::int64_t seed{-1};                ///< --seed master seed (<0: the scenario's)
   bool quiet{false};
+  std::string key_file;                 ///< --key (default $PHASELEAD_KEY_FILE): pre-shared session key
+  bool insecure{false};                 ///< --insecure: no authentication (announced at every start)
   void add_to(CLI::App& app);
+  /// --key / --insecure (leader, follower, netshim: the processes on the links).
+  void add_auth_to(CLI::App& app);
+  /// The authenticator of --key, or null with --insecure (announced on stderr as `program`).
+  /// Throws ToolError for neither or both, and for a key file that load_key_file refuses.
+  std::shared_ptr<const MessageAuthenticator> authenticator(const std::string& program) const;
   /// The scenario overrides these options imply, in phaselead-sim's `--set` syntax.
   std::vector<std::string> overrides() const;
   RealtimeParams realtime() const;      ///< throws CLI::ValidationError on a bad --rt
@@ -62,6 +70,11 @@ enum ExitCode : int {
   kExitWrite = 6,          ///< a log or statistics file could not be written completely
   kExitNoData = 7,         ///< the run received no data message from its peer (e.g. no netshim)
   kExitStale = 8,          ///< input was stale for more than --max-stale-fraction of the ticks
+  kExitSecurity = 9,       ///< security alarm: forged, unauthenticated, replayed or unbound messages were
+                           ///< received (all rejected; counted by reason in the statistics)
 };
+
+/// Sum of security alarms over every checked channel of `comm`, and "reason x N, ..." naming them.
+std::uint64_t security_alarms(const LcmComm& comm, std::string* summary);
 
 }  // namespace phaselead::tools

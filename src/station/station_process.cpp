@@ -113,6 +113,7 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   try {
     // The comm thread is in the data path: SCHED_FIFO just below the 1 kHz thread (best effort).
     LcmComm::Params cp{opt.common.lcm_url, opt.common.prefix};
+    cp.auth = opt.common.authenticator(fmt::format("phaselead-{}", name));
     cp.rt_priority = rtp.policy == RealtimePolicy::off ? 0 : std::max(1, rtp.priority - 10);
     comm = std::make_unique<LcmComm>(cp);
   } catch (const std::exception& e) {
@@ -127,10 +128,10 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   try {
     if (leader) {
       lrt = std::make_unique<LeaderRuntime<kDof>>(cfg, session.instance_id());
-      lrt->connect(*comm, hash, vp);
+      lrt->connect(*comm, hash, vp, &session.bound_instance(Session::Msg::ROLE_FOLLOWER));
     } else {
       frt = std::make_unique<FollowerRuntime<kDof>>(cfg, session.instance_id());
-      frt->connect(*comm, hash, vp);
+      frt->connect(*comm, hash, vp, &session.bound_instance(Session::Msg::ROLE_LEADER));
     }
   } catch (const std::exception& e) {
     fmt::print(stderr, "phaselead-{}: {}\n", name, e.what());
@@ -327,6 +328,11 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   if (!write_error.empty()) {
     fmt::print(stderr, "phaselead-{}: FAILED to write the logs: {}\n", name, write_error);
     return kExitWrite;
+  }
+  if (std::string alarms; security_alarms(*comm, &alarms) > 0) {
+    fmt::print(stderr, "phaselead-{}: SECURITY ALARM: messages that were not the session's own were received and "
+                       "rejected: {}\n", name, alarms);
+    return kExitSecurity;
   }
   if (no_data) {
     fmt::print(stderr, "phaselead-{}: FAILED: no data message received from the {} in {} ticks (is the netshim "

@@ -68,12 +68,14 @@ class LeaderRuntime {
   }
 
   /// Wires the queues to the comm thread (before comm.start()).
-  void connect(LcmComm& comm, std::int64_t config_hash, const ValidationParams& vp) {
+  /// `follower`: the follower instance the session is bound to (authenticated links only).
+  void connect(LcmComm& comm, std::int64_t config_hash, const ValidationParams& vp,
+               const std::atomic<std::int64_t>* follower = nullptr) {
     comm_ = &comm;
-    comm.subscribe(comm.channel("FOLLOWER_FORCE_DELAYED"), vp, *in_force_);
+    comm.subscribe(comm.channel("FOLLOWER_FORCE_DELAYED"), vp, *in_force_, follower);
     ValidationParams vw = vp;
     vw.num_weights = two_port() ? c_.leader_station.compensator.rbmflc.grid.kernel_size() : 0;
-    comm.subscribe(comm.channel("FOLLOWER_WEIGHTS_DELAYED"), vw, *in_weights_);
+    comm.subscribe(comm.channel("FOLLOWER_WEIGHTS_DELAYED"), vw, *in_weights_, follower);
     comm.add_outbound<phaselead_lcm::lcmt_leader_state>(comm.channel("LEADER_STATE"), config_hash, *out_);
   }
 
@@ -221,9 +223,11 @@ class FollowerRuntime {
     log_.assign(static_cast<std::size_t>(std::max<std::int64_t>(0, steps_ - n0_)), {});
   }
 
-  void connect(LcmComm& comm, std::int64_t config_hash, const ValidationParams& vp) {
+  /// `leader`: the leader instance the session is bound to (authenticated links only).
+  void connect(LcmComm& comm, std::int64_t config_hash, const ValidationParams& vp,
+               const std::atomic<std::int64_t>* leader = nullptr) {
     comm_ = &comm;
-    comm.subscribe(comm.channel("LEADER_STATE_DELAYED"), vp, *in_);
+    comm.subscribe(comm.channel("LEADER_STATE_DELAYED"), vp, *in_, leader);
     comm.add_outbound<phaselead_lcm::lcmt_follower_force>(comm.channel("FOLLOWER_FORCE"), config_hash, *out_force_);
     comm.add_outbound<phaselead_lcm::lcmt_follower_weights>(comm.channel("FOLLOWER_WEIGHTS"), config_hash, *out_weights_);
   }

@@ -8,7 +8,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace phaselead::tools {
 
@@ -65,6 +68,37 @@ ChannelCounters& LcmComm::add_inbound(const std::string& channel, std::unique_pt
   raw->sub->setQueueCapacity(1000);  // LCM's own per-subscription queue (comm-thread side)
   inbound_.push_back(std::move(in));
   return *raw->counters;
+}
+
+ChannelCounters& LcmComm::subscribe_checked(const std::string& channel, std::function<Reject(const void*, int)> cb) {
+  auto in = std::make_unique<Inbound>();
+  in->counters = std::make_unique<ChannelCounters>();
+  in->validated = true;
+  ChannelCounters* c = in->counters.get();
+  const std::string* name = &in->channel;
+  in->handle = [this, c, name, cb = std::move(cb)](const void* data, int size) {
+    c->received.fetch_add(1, std::memory_order_relaxed);
+    Reject r = authenticate(data, size);
+    if (r == Reject::accepted) r = cb(data, size);
+    if (r == Reject::accepted) c->last_receive_utime.store(now_utime(), std::memory_order_relaxed);
+    count(*c, *name, r);
+  };
+  return add_inbound(channel, std::move(in));
+}
+
+void LcmComm::sign(unsigned char* data, std::size_t size) const noexcept {
+  if (params_.auth) {
+    params_.auth->sign_encoded(data, size);
+  } else {
+    std::memset(data + size - MessageAuthenticator::kTrailerBytes, 0, MessageAuthenticator::kTrailerBytes);
+  }
+}
+
+void LcmComm::count(ChannelCounters& c, const std::string& channel, Reject r) const {
+  if (is_security_alarm(r) && c.get(r) == 0)
+    fmt::print(stderr, "phaselead: SECURITY ALARM on {}: a message was rejected as '{}' (later ones are counted, see the statistics)\n",
+               channel, to_string(r));
+  c.count(r);
 }
 
 void LcmComm::subscribe_raw(const std::string& channel, std::function<void(const void*, int)> cb) {

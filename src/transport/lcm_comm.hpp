@@ -7,8 +7,10 @@
 // non-blocking 8-byte write() to that eventfd (no allocation, never blocks; EAGAIN is ignored),
 // which wakes the comm thread to publish at once instead of polling.
 //
-// Inbound:  LCM callback → decode_validate (rejections counted per reason) → SPSC → RT thread.
-// Outbound: RT thread → SPSC → notify() → comm thread converts to the LCM type and publishes.
+// Inbound:  LCM callback → tag check on the raw bytes (with a session key) → decode_validate
+//           (rejections counted per reason) → SPSC → RT thread.
+// Outbound: RT thread → SPSC → notify() → comm thread converts to the LCM type, encodes, signs
+//           the last 20 bytes (key id + tag; zeros with --insecure) and publishes.
 #include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "phaselead/rt/spsc_queue.hpp"
+#include "transport/message_auth.hpp"
 #include "transport/message_validation.hpp"
 
 namespace phaselead::tools {
@@ -38,6 +41,9 @@ class LcmComm {
     std::string url{kDefaultLcmUrl};
     std::string prefix{"PHASELEAD_"};  ///< channel name prefix
     int rt_priority{0};                 ///< SCHED_FIFO priority of the comm thread (0: normal)
+    /// Session key: sign everything published, reject inbound messages whose tag does not
+    /// verify. Null = --insecure (messages carry key id 0 and are not checked).
+    std::shared_ptr<const MessageAuthenticator> auth{};
   };
 
   /// Throws std::runtime_error if LCM cannot be initialised (bad URL, no multicast route).
@@ -49,34 +55,52 @@ class LcmComm {
   const std::string& prefix() const noexcept { return params_.prefix; }
   std::string channel(const std::string& name) const { return params_.prefix + name; }
 
-  /// Inbound data channel: decode + validate on the comm thread, accepted messages go to `q`.
-  /// Returns the channel's counters (valid for the lifetime of this object).
+  /// Inbound data channel: tag check, decode + validate on the comm thread, accepted messages go
+  /// to `q`. With a session key, only messages of the sender instance `*bound` are accepted (the
+  /// peer the session shook hands with; null = any). Returns the channel's counters (valid for
+  /// the lifetime of this object).
   template <class Wire, std::size_t Cap>
   ChannelCounters& subscribe(const std::string& channel, const ValidationParams& vp,
-                             SpscQueue<Wire, Cap>& q) {
+                             SpscQueue<Wire, Cap>& q, const std::atomic<std::int64_t>* bound = nullptr) {
     auto in = std::make_unique<Inbound>();
     in->counters = std::make_unique<ChannelCounters>();
     in->seq = std::make_unique<SequenceTracker>();
+    if (params_.auth) in->seq->secure(bound);
     in->validated = true;
     ChannelCounters* c = in->counters.get();
     SequenceTracker* st = in->seq.get();
     auto scratch = std::make_shared<Wire>();
-    in->handle = [this, vp, &q, c, st, scratch](const void* data, int size) {
+    const std::string* name = &in->channel;
+    in->handle = [this, vp, &q, c, st, scratch, name](const void* data, int size) {
       const std::int64_t now = now_utime();
       c->received.fetch_add(1, std::memory_order_relaxed);
-      Reject r = decode_validate(data, size, now, vp, *st, *scratch);
+      Reject r = authenticate(data, size);
+      if (r == Reject::accepted) r = decode_validate(data, size, now, vp, *st, *scratch);
       if (r == Reject::accepted) {
         c->last_receive_utime.store(now, std::memory_order_relaxed);
         if (!q.try_push(*scratch)) r = Reject::queue_full;
         else if (rx_fd_ >= 0) signal_receive();
       }
-      c->count(r);
+      count(*c, *name, r);
     };
     return add_inbound(channel, std::move(in));
   }
 
-  /// Inbound channel with a user callback on the comm thread (session / heartbeat).
+  /// Inbound channel with a user callback on the comm thread (session, netshim): the tag is
+  /// checked first (with a session key), then `cb` decides; every outcome is counted and the
+  /// channel is listed in channel_counters().
+  ChannelCounters& subscribe_checked(const std::string& channel, std::function<Reject(const void*, int)> cb);
+
+  /// Inbound channel with a user callback and no checks at all (tests that observe traffic).
   void subscribe_raw(const std::string& channel, std::function<void(const void*, int)> cb);
+
+  /// Tag check of received bytes: accepted without a session key (--insecure).
+  Reject authenticate(const void* data, int size) const noexcept {
+    if (!params_.auth) return Reject::accepted;
+    if (size < 0) return Reject::decode_failed;
+    return params_.auth->check_encoded(data, static_cast<std::size_t>(size));
+  }
+  bool authenticated() const noexcept { return params_.auth != nullptr; }
 
   /// Outbound data channel: the RT thread pushes into `q` and calls notify().
   template <class Lcm, class Wire, std::size_t Cap>
@@ -87,7 +111,7 @@ class LcmComm {
       std::uint64_t n = 0;
       while (q.try_pop(*scratch)) {
         to_lcm(*scratch, config_hash, *msg);
-        if (lcm_.publish(channel, msg.get()) == 0) ++n; else publish_errors_.fetch_add(1);
+        if (publish(channel, *msg) == 0) ++n; else publish_errors_.fetch_add(1);
       }
       published_.fetch_add(n, std::memory_order_relaxed);
     });
@@ -96,9 +120,18 @@ class LcmComm {
   /// Calls `fn` on the comm thread every `period_us` (heartbeats, status).
   void add_periodic(std::int64_t period_us, std::function<void()> fn);
 
-  /// Publishes an encoded LCM message (comm thread or setup code only).
+  /// Encodes, signs (key id + tag in the last 20 bytes; zeros with --insecure) and publishes an
+  /// LCM message of the project's types (comm thread, or setup code before start()).
   template <class Lcm>
-  int publish(const std::string& channel, const Lcm& m) { return lcm_.publish(channel, &m); }
+  int publish(const std::string& channel, const Lcm& m) {
+    thread_local std::vector<unsigned char> buf;  // grows to the largest message once
+    const int n = m.getEncodedSize();
+    if (n < static_cast<int>(MessageAuthenticator::kTrailerBytes + 8)) return -1;
+    if (buf.size() < static_cast<std::size_t>(n)) buf.resize(static_cast<std::size_t>(n));
+    if (m.encode(buf.data(), 0, n) != n) return -1;
+    sign(buf.data(), static_cast<std::size_t>(n));
+    return publish_raw(channel, buf.data(), static_cast<unsigned>(n));
+  }
   /// Publishes raw bytes (thread-safe in LCM's C core; used by the netshim's timing thread).
   int publish_raw(const std::string& channel, const void* data, unsigned size);
 
@@ -142,6 +175,9 @@ class LcmComm {
     std::function<void()> fn;
   };
   ChannelCounters& add_inbound(const std::string& channel, std::unique_ptr<Inbound> in);
+  void sign(unsigned char* data, std::size_t size) const noexcept;
+  /// Counts `r`; the first security alarm of each reason on a channel is also printed.
+  void count(ChannelCounters& c, const std::string& channel, Reject r) const;
   void run();
 
   Params params_;

@@ -11,6 +11,7 @@
 #include "phaselead_lcm/lcmt_follower_force.hpp"
 #include "phaselead_lcm/lcmt_follower_weights.hpp"
 #include "phaselead_lcm/lcmt_leader_state.hpp"
+#include "transport/replay_window.hpp"
 #include "transport/wire_messages.hpp"
 
 namespace phaselead::tools {
@@ -26,9 +27,21 @@ enum class Reject : int {
   seq_backwards,   ///< seq not increasing within one sender instance (replay, duplicate)
   stale_instance,  ///< unknown sender instance with an older utime than the current one
   queue_full,      ///< accepted but the SPSC queue to the 1 kHz thread was full
+  // Authentication (transport/message_auth.hpp; only with a session key, i.e. not --insecure):
+  unauthenticated,   ///< no tag (key id 0: a peer running --insecure, or a forger)
+  unknown_key,       ///< tagged under another key id (rotation mismatch, or a forger)
+  bad_tag,           ///< tag does not verify: forged or corrupted
+  replayed,          ///< authentic, but its (instance, seq) was already seen (replay window)
+  unbound_instance,  ///< authentic data from a sender instance the session is not bound to
+  outside_window,    ///< authentic SESSION message whose time is too far from now (old capture)
   kCount
 };
 const char* to_string(Reject r) noexcept;
+/// Rejections that mean someone sent what they should not have (counted as a security alarm).
+constexpr bool is_security_alarm(Reject r) noexcept {
+  return r == Reject::unauthenticated || r == Reject::unknown_key || r == Reject::bad_tag ||
+         r == Reject::replayed || r == Reject::unbound_instance || r == Reject::outside_window;
+}
 
 /// Per-channel counters (written by the comm thread, readable from any thread).
 struct ChannelCounters {
@@ -41,6 +54,12 @@ struct ChannelCounters {
     std::uint64_t n = 0;
     for (int i = 1; i < static_cast<int>(Reject::kCount); ++i)
       if (i != static_cast<int>(Reject::queue_full)) n += by_reason[i].load(std::memory_order_relaxed);
+    return n;
+  }
+  std::uint64_t security_alarms() const noexcept {
+    std::uint64_t n = 0;
+    for (int i = 1; i < static_cast<int>(Reject::kCount); ++i)
+      if (is_security_alarm(static_cast<Reject>(i))) n += by_reason[i].load(std::memory_order_relaxed);
     return n;
   }
 };
@@ -57,14 +76,25 @@ struct ValidationParams {
 };
 
 /// Sequence tracking per sender; resynchronises when a peer restarts (new instance, newer time).
+/// With authentication on (secure()), it also binds to the peer instance the session names
+/// (`bound`, updated from authenticated SESSION messages; 0 = none yet) and keeps an RFC 6479
+/// replay window per instance. It is reached only by messages whose tag verified, and it moves
+/// only when it accepts, so a forged sequence number can never advance it.
 class SequenceTracker {
  public:
+  void secure(const std::atomic<std::int64_t>* bound) noexcept {
+    secure_ = true;
+    bound_ = bound;
+  }
   Reject check(std::int64_t instance_id, std::int64_t seq, std::int64_t utime) noexcept {
+    if (bound_ && bound_->load(std::memory_order_relaxed) != instance_id) return Reject::unbound_instance;
     if (!has_) return accept(instance_id, seq, utime, false);
     if (instance_id != instance_) {
       if (utime > last_utime_) return accept(instance_id, seq, utime, true);
       return Reject::stale_instance;
     }
+    if (secure_ && (seq < 0 || window_.check(static_cast<std::uint64_t>(seq)) != ReplayWindow::Verdict::fresh))
+      return Reject::replayed;
     if (seq <= last_seq_) return Reject::seq_backwards;
     return accept(instance_id, seq, utime, false);
   }
@@ -73,16 +103,21 @@ class SequenceTracker {
 
  private:
   Reject accept(std::int64_t inst, std::int64_t seq, std::int64_t utime, bool resync) noexcept {
+    if (secure_ && seq < 0) return Reject::replayed;  // outside any window
     if (resync) ++resyncs_;
+    if (!has_ || resync) window_ = ReplayWindow{};
     has_ = true;
     instance_ = inst;
     last_seq_ = seq;
     last_utime_ = utime;
+    if (secure_) window_.update(static_cast<std::uint64_t>(seq));
     return Reject::accepted;
   }
-  bool has_{false};
+  bool has_{false}, secure_{false};
+  const std::atomic<std::int64_t>* bound_{nullptr};
   std::int64_t instance_{0}, last_seq_{0}, last_utime_{0};
   std::uint64_t resyncs_{0};
+  ReplayWindow window_{};
 };
 
 /// Decodes and validates one received buffer. `now_us` is the receiver's shared-clock time.

@@ -37,7 +37,7 @@ NetShim::NetShim(LcmComm& comm, NetShimParams params, std::int64_t config_hash, 
   for (int i = 0; i < 3; ++i) {
     channels_in_[i] = comm_.channel(names[i]);
     channels_out_[i] = comm_.channel(std::string(names[i]) + "_DELAYED");
-    comm_.subscribe_raw(channels_in_[i], [this, i](const void* d, int n) { on_data(i, d, n); });
+    comm_.subscribe_checked(channels_in_[i], [this, i](const void* d, int n) { return on_data(i, d, n); });
   }
   reset_models(0);
   event_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -54,28 +54,28 @@ void NetShim::reset_models(std::int64_t epoch) {
 }
 
 // Comm thread.
-void NetShim::on_data(int channel, const void* data, int size) {
+Reject NetShim::on_data(int channel, const void* data, int size) {
   const int d = direction_of_[channel];
   Direction& dir = dirs_[d];
   dir.received.fetch_add(1, std::memory_order_relaxed);
   std::int64_t utime = 0;
   if (size > kMaxBytes || !peek_utime(data, size, utime)) {
     dir.malformed.fetch_add(1, std::memory_order_relaxed);
-    return;
+    return Reject::decode_failed;
   }
   // The session's epoch defines t_s; a new epoch (a new run) restarts the models, as a new
   // phaselead-sim run would. Restarted peers re-join the same epoch, so the models continue.
   const std::int64_t epoch = session_->peer(Session::Msg::ROLE_LEADER).epoch_utime;
   if (epoch == 0) {
     dir.before_session.fetch_add(1, std::memory_order_relaxed);
-    return;
+    return Reject::accepted;
   }
   if (epoch != epoch_.load()) reset_models(epoch);
   const double t_s = static_cast<double>(utime - epoch) * 1e-6;
   const DelayDecision dec = models_[d]->decide(t_s);
   if (dec.dropped) {
     dir.lost.fetch_add(1, std::memory_order_relaxed);
-    return;
+    return Reject::accepted;
   }
   static thread_local Pending p;  // comm thread only; 8 KiB kept off its stack
   p.arrival_s = t_s + dec.delay_s;
@@ -87,10 +87,11 @@ void NetShim::on_data(int channel, const void* data, int size) {
   std::memcpy(p.msg.data, data, static_cast<std::size_t>(size));
   if (!inbox_->try_push(p)) {
     dir.overflow.fetch_add(1, std::memory_order_relaxed);
-    return;
+    return Reject::queue_full;
   }
   const std::uint64_t one = 1;
   [[maybe_unused]] const ssize_t n = ::write(event_fd_, &one, sizeof(one));
+  return Reject::accepted;
 }
 
 // Timing thread.

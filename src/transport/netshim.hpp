@@ -73,7 +73,7 @@ class NetShim {
   std::int64_t epoch_utime() const noexcept { return epoch_.load(); }
 
  private:
-  void on_data(int channel, const void* data, int size);
+  Reject on_data(int channel, const void* data, int size);
   void reset_models(std::int64_t epoch);
 
   LcmComm& comm_;

@@ -37,17 +37,32 @@ Session::Session(LcmComm& comm, std::int8_t role, std::int64_t config_hash, std:
                  std::string scenario)
     : comm_(comm), role_(role), hash_(config_hash), period_us_(period_us), scenario_(std::move(scenario)),
       instance_id_(random_instance_id()) {
-  comm_.subscribe_raw(comm_.channel("SESSION"), [this](const void* d, int n) { on_message(d, n); });
+  counters_ = &comm_.subscribe_checked(comm_.channel("SESSION"), [this](const void* d, int n) { return on_message(d, n); });
   comm_.add_periodic(100'000, [this] { publish(); });
 }
 
-void Session::on_message(const void* data, int size) {
+Reject Session::on_message(const void* data, int size) {
   Msg m;
-  if (m.decode(data, 0, size) != size) return;
-  if (m.instance_id == instance_id_) return;  // our own heartbeat (multicast loops back)
-  if (m.role < 1 || m.role > 3) return;
+  if (size < 8) return Reject::decode_failed;
+  const int used = m.decode(data, 0, size);
+  if (used < 0) return Reject::decode_failed;
+  if (used != size) return Reject::wrong_size;
+  if (m.instance_id == instance_id_) return Reject::accepted;  // our own heartbeat (multicast loops back)
+  if (m.role < 1 || m.role > 3) return Reject::out_of_range;
+  const std::int64_t now = now_utime();
+  if (m.utime > now + kSessionWindowUs || m.utime < now - kSessionWindowUs) return Reject::outside_window;
   std::lock_guard lk(mu_);
   PeerInfo& p = peers_[m.role];
+  ReplayWindow& w = windows_[m.role];
+  const bool same = p.heard && p.instance_id == m.instance_id;
+  if (comm_.authenticated() && same &&
+      (m.seq < 0 || w.check(static_cast<std::uint64_t>(m.seq)) != ReplayWindow::Verdict::fresh))
+    return Reject::replayed;
+  // Another instance of a role we already hear must be newer (a restart), not an earlier one.
+  if (p.heard && !same && m.utime <= p.last_sent_utime) return Reject::stale_instance;
+  if (!same) w = ReplayWindow{};
+  if (m.seq >= 0) w.update(static_cast<std::uint64_t>(m.seq));
+  bound_[m.role].store(m.instance_id, std::memory_order_relaxed);
   if (p.heard && p.instance_id != m.instance_id) ++p.restarts;
   p.heard = true;
   p.instance_id = m.instance_id;
@@ -55,10 +70,12 @@ void Session::on_message(const void* data, int size) {
   p.epoch_utime = m.epoch_utime;
   p.state = m.state;
   p.scenario = m.scenario;
-  p.last_heard_utime = now_utime();
+  p.last_heard_utime = now;
+  p.last_sent_utime = m.utime;
   if (m.config_hash != hash_ && m.role != role_)
     mismatch_ = fmt::format("{} (scenario '{}') has configuration hash {:016x}, ours is {:016x}: refusing to run together",
                             role_name(m.role), m.scenario, m.config_hash, hash_);
+  return Reject::accepted;
 }
 
 void Session::publish() {

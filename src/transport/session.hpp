@@ -8,7 +8,14 @@
 //  * otherwise the leader waits for the follower to be WAITING, then chooses
 //    epoch = now + start_delay (tick 0), publishes it, and both start their loops at the epoch;
 //  * the follower waits for the leader's epoch.
+// Every SESSION message is checked before it counts (the channel's counters name the reason):
+// with a session key its tag (LcmComm), then its time must be within session_window_us of now
+// (an old capture is outside_window) and its (instance, seq) fresh in that role's replay window
+// (replayed). The instance of each peer role heard in accepted messages is what the stations'
+// data channels are bound to (bound_instance()); a restarted peer, announced by an authentic
+// SESSION message with a new instance, re-binds them (counted in restarts).
 // Runs on the comm thread and the main thread (mutex-protected): never touched by the 1 kHz loop.
+#include <atomic>
 #include <cstdint>
 #include <mutex>
 #include <optional>
@@ -16,6 +23,7 @@
 
 #include "phaselead_lcm/lcmt_session.hpp"
 #include "transport/lcm_comm.hpp"
+#include "transport/replay_window.hpp"
 
 namespace phaselead::tools {
 
@@ -31,10 +39,14 @@ struct PeerInfo {
   std::int64_t config_hash{0};
   std::int64_t epoch_utime{0};
   std::int64_t last_heard_utime{0};
+  std::int64_t last_sent_utime{0};  ///< the peer's own time stamp of its last accepted message
   std::int8_t state{0};
   std::string scenario;
   std::uint64_t restarts{0};  ///< instance changes seen after the first
 };
+
+/// How far a SESSION message's time may be from the receiver's clock [us] (both directions).
+inline constexpr std::int64_t kSessionWindowUs = 2'000'000;
 
 class Session {
  public:
@@ -57,9 +69,12 @@ class Session {
   PeerInfo peer(std::int8_t role) const;
   /// Non-empty when a peer with another configuration hash was heard.
   std::string mismatch() const;
+  /// Instance id of the peer of `role` from accepted SESSION messages (0: none heard yet).
+  const std::atomic<std::int64_t>& bound_instance(std::int8_t role) const { return bound_[role]; }
+  const ChannelCounters& counters() const noexcept { return *counters_; }
 
  private:
-  void on_message(const void* data, int size);
+  Reject on_message(const void* data, int size);
   void publish();
 
   LcmComm& comm_;
@@ -73,6 +88,9 @@ class Session {
   std::int8_t state_{Msg::STATE_WAITING};
   std::int64_t seq_{0};
   PeerInfo peers_[4];
+  ReplayWindow windows_[4];
+  std::atomic<std::int64_t> bound_[4]{};
+  ChannelCounters* counters_{nullptr};
   std::string mismatch_;
 };
 
