@@ -210,16 +210,21 @@ TEST(AuthenticatedLink, OnlyTheBoundPeersAuthenticMessagesArriveAndEveryOtherIsN
   tampered[60] ^= 0x01;                                                            // bad_tag
   inject(tampered);
   bound = 43;  // the session re-bound to a restarted follower (authentic SESSION, new instance)
-  inject(signed_bytes(force_msg(42, 3, now - 300, 30.0), &real));                  // unbound_instance
-  inject(signed_bytes(force_msg(43, 0, now - 200, 4.5), &real));                   // accepted (restart)
+  inject(signed_bytes(force_msg(42, 3, now - 300, 30.0), &real));  // the old one's last, in flight: stale_instance
+  inject(signed_bytes(force_msg(43, 0, now - 200, 4.5), &real));   // accepted (restart)
+  inject(signed_bytes(force_msg(7, 1, now - 100, 30.0), &real));   // still not the bound one: unbound_instance
+  bound = 0;  // a receiver that has not heard its peer's SESSION yet
+  inject(signed_bytes(force_msg(43, 1, now - 50, 30.0), &real));   // before_session (not an alarm)
 
-  EXPECT_EQ(c.received.load(), 10u);
+  EXPECT_EQ(c.received.load(), 12u);
   EXPECT_EQ(c.get(Reject::accepted), 3u);
   EXPECT_EQ(c.get(Reject::replayed), 1u);
   EXPECT_EQ(c.get(Reject::bad_tag), 2u);
   EXPECT_EQ(c.get(Reject::unknown_key), 1u);
   EXPECT_EQ(c.get(Reject::unauthenticated), 1u);
   EXPECT_EQ(c.get(Reject::unbound_instance), 2u);
+  EXPECT_EQ(c.get(Reject::stale_instance), 1u);
+  EXPECT_EQ(c.get(Reject::before_session), 1u);
   EXPECT_EQ(c.security_alarms(), 7u);
   std::string summary;
   EXPECT_EQ(security_alarms(comm, &summary), 7u);

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
     params.follower_to_leader = cfg.follower_to_leader;
     params.release_grid_s = release_grid_us * 1e-6;
     duration = cfg.duration_s;
+    params.validation = validation_for(cfg, config_hash(scenario, duration));
   } catch (const std::exception& e) {
     std::cerr << "phaselead-netshim: " << e.what() << "\n";
     return kExitUsage;

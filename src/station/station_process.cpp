@@ -21,16 +21,6 @@ namespace {
 
 constexpr int kDof = 1;  // the paper's 1-DOF reaching axis (the stations also build for 3)
 
-ValidationParams validation_for(const BilateralSimConfig& c, std::int64_t hash) {
-  ValidationParams vp;
-  vp.config_hash = hash;
-  vp.num_dof = kDof;
-  // Out-of-range limits: well beyond anything the simulated devices can produce.
-  vp.max_abs_position_m = 2.0;
-  vp.max_abs_velocity_mps = 20.0;
-  vp.max_abs_force_n = 10.0 * std::max(c.leader.force_max, c.follower.force_max) + 1000.0;
-  return vp;
-}
 
 void write_leader_csv(const std::string& path, const std::vector<LeaderLogRow>& rows, std::int64_t n) {
   write_file_atomically(path, [&](std::FILE* f) {
@@ -83,6 +73,20 @@ nlohmann::json stale_episodes(const std::vector<LeaderLogRow>& rows, std::int64_
 }
 
 }  // namespace
+
+ValidationParams validation_for(const BilateralSimConfig& c, std::int64_t hash) {
+  ValidationParams vp;
+  vp.config_hash = hash;
+  vp.num_dof = kDof;
+  // Out-of-range limits: well beyond anything the simulated devices can produce.
+  vp.max_abs_position_m = 2.0;
+  vp.max_abs_velocity_mps = 20.0;
+  vp.max_abs_force_n = 10.0 * std::max(c.leader.force_max, c.follower.force_max) + 1000.0;
+  vp.num_weights = c.leader_station.mode == CompensatorMode::two_port
+                       ? static_cast<int>(c.leader_station.compensator.rbmflc.grid.kernel_size())
+                       : 0;
+  return vp;
+}
 
 int run_station_process(StationRole role, const StationOptions& opt) {
   const bool leader = role == StationRole::leader;

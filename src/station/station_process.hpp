@@ -30,6 +30,10 @@ struct StationOptions {
 /// --duration). The configuration hash is taken over the effective table.
 sim::Scenario load_distributed_scenario(const DistributedOptions& o);
 
+/// What the stations and the netshim accept on the data channels of this configuration (sizes,
+/// hash, value limits; num_weights = the two-port weights per DOF, 0 for one-port).
+ValidationParams validation_for(const BilateralSimConfig& c, std::int64_t hash);
+
 /// Runs the whole process; returns the exit code (ExitCode): besides the usage / session / RT
 /// codes, kExitWrite when a log could not be written completely (files are written through a
 /// temporary and renamed), kExitNoData without a single accepted data message, kExitStale when

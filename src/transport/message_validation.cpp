@@ -18,6 +18,7 @@ const char* to_string(Reject r) noexcept {
     case Reject::seq_backwards: return "seq_backwards";
     case Reject::stale_instance: return "stale_instance";
     case Reject::queue_full: return "queue_full";
+    case Reject::before_session: return "before_session";
     case Reject::unauthenticated: return "unauthenticated";
     case Reject::unknown_key: return "unknown_key";
     case Reject::bad_tag: return "bad_tag";

@@ -27,6 +27,7 @@ enum class Reject : int {
   seq_backwards,   ///< seq not increasing within one sender instance (replay, duplicate)
   stale_instance,  ///< unknown sender instance with an older utime than the current one
   queue_full,      ///< accepted but the SPSC queue to the 1 kHz thread was full
+  before_session,  ///< authentic data arriving before the sender's SESSION message was heard
   // Authentication (transport/message_auth.hpp; only with a session key, i.e. not --insecure):
   unauthenticated,   ///< no tag (key id 0: a peer running --insecure, or a forger)
   unknown_key,       ///< tagged under another key id (rotation mismatch, or a forger)
@@ -87,7 +88,12 @@ class SequenceTracker {
     bound_ = bound;
   }
   Reject check(std::int64_t instance_id, std::int64_t seq, std::int64_t utime) noexcept {
-    if (bound_ && bound_->load(std::memory_order_relaxed) != instance_id) return Reject::unbound_instance;
+    if (bound_) {
+      const std::int64_t b = bound_->load(std::memory_order_relaxed);
+      if (b == 0) return Reject::before_session;  // a (re)started receiver, the peer not heard yet
+      // The previous peer's last messages in flight after a restart are late, not hostile.
+      if (b != instance_id) return has_ && instance_id == instance_ ? Reject::stale_instance : Reject::unbound_instance;
+    }
     if (!has_) return accept(instance_id, seq, utime, false);
     if (instance_id != instance_) {
       if (utime > last_utime_) return accept(instance_id, seq, utime, true);

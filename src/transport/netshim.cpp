@@ -15,26 +15,21 @@
 
 namespace phaselead::tools {
 
-namespace {
-// Every data message starts with the 8-byte LCM fingerprint then `int64_t utime` big-endian.
-bool peek_utime(const void* data, int size, std::int64_t& utime) {
-  if (size < 16) return false;
-  const auto* b = static_cast<const std::uint8_t*>(data) + 8;
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | b[i];
-  utime = static_cast<std::int64_t>(v);
-  return true;
-}
-}  // namespace
-
 NetShim::NetShim(LcmComm& comm, NetShimParams params, std::int64_t config_hash, std::string scenario)
-    : comm_(comm), params_(std::move(params)),
-      inbox_(std::make_unique<SpscQueue<Pending, 1024>>()),
-      line_(std::make_unique<DelayLine<Raw>>(params_.capacity)) {
+    : comm_(comm), params_(std::move(params)), scratch_weights_(std::make_unique<WireFollowerWeights>()) {
+  for (int d = 0; d < 2; ++d) {
+    inbox_[d] = std::make_unique<SpscQueue<Pending, 512>>();
+    line_[d] = std::make_unique<DelayLine<Raw>>(params_.capacity);
+  }
   session_ = std::make_unique<Session>(comm_, Session::Msg::ROLE_NETSHIM, config_hash, 1000, std::move(scenario));
   session_->set_state(Session::Msg::STATE_RUNNING);
   const char* names[3] = {"LEADER_STATE", "FOLLOWER_FORCE", "FOLLOWER_WEIGHTS"};
+  const std::int8_t sender[3] = {Session::Msg::ROLE_LEADER, Session::Msg::ROLE_FOLLOWER, Session::Msg::ROLE_FOLLOWER};
   for (int i = 0; i < 3; ++i) {
+    vp_[i] = params_.validation;
+    vp_[i].config_hash = config_hash;
+    if (i != 2) vp_[i].num_weights = 0;
+    if (comm_.authenticated()) seq_[i].secure(&session_->bound_instance(sender[i]));
     channels_in_[i] = comm_.channel(names[i]);
     channels_out_[i] = comm_.channel(std::string(names[i]) + "_DELAYED");
     comm_.subscribe_checked(channels_in_[i], [this, i](const void* d, int n) { return on_data(i, d, n); });
@@ -53,15 +48,31 @@ void NetShim::reset_models(std::int64_t epoch) {
   epoch_.store(epoch);
 }
 
+// Comm thread: the stations' checks plus the time window, before anything is scheduled.
+Reject NetShim::validate(int channel, const void* data, int size, std::int64_t now_us, std::int64_t& utime) {
+  if (size > kMaxBytes) return Reject::wrong_size;
+  Reject r = Reject::decode_failed;
+  switch (channel) {
+    case 0: r = decode_validate(data, size, now_us, vp_[0], seq_[0], scratch_state_); utime = scratch_state_.h.utime; break;
+    case 1: r = decode_validate(data, size, now_us, vp_[1], seq_[1], scratch_force_); utime = scratch_force_.h.utime; break;
+    case 2: r = decode_validate(data, size, now_us, vp_[2], seq_[2], *scratch_weights_); utime = scratch_weights_->h.utime; break;
+    default: break;
+  }
+  if (r != Reject::accepted) return r;
+  // future_time was checked by decode_validate; an old payload time is not trusted either.
+  if (utime < now_us - static_cast<std::int64_t>(params_.past_window_s * 1e6)) return Reject::outside_window;
+  return Reject::accepted;
+}
+
 // Comm thread.
 Reject NetShim::on_data(int channel, const void* data, int size) {
   const int d = direction_of_[channel];
   Direction& dir = dirs_[d];
   dir.received.fetch_add(1, std::memory_order_relaxed);
   std::int64_t utime = 0;
-  if (size > kMaxBytes || !peek_utime(data, size, utime)) {
-    dir.malformed.fetch_add(1, std::memory_order_relaxed);
-    return Reject::decode_failed;
+  if (const Reject r = validate(channel, data, size, now_utime(), utime); r != Reject::accepted) {
+    dir.rejected.fetch_add(1, std::memory_order_relaxed);
+    return r;
   }
   // The session's epoch defines t_s; a new epoch (a new run) restarts the models, as a new
   // phaselead-sim run would. Restarted peers re-join the same epoch, so the models continue.
@@ -85,7 +96,7 @@ Reject NetShim::on_data(int channel, const void* data, int size) {
   p.msg.size = size;
   p.msg.utime = utime;
   std::memcpy(p.msg.data, data, static_cast<std::size_t>(size));
-  if (!inbox_->try_push(p)) {
+  if (!inbox_[d]->try_push(p)) {
     dir.overflow.fetch_add(1, std::memory_order_relaxed);
     return Reject::queue_full;
   }
@@ -98,51 +109,59 @@ Reject NetShim::on_data(int channel, const void* data, int size) {
 void NetShim::run(const std::atomic<bool>& stop) {
   prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);  // ns-accurate timeouts even without SCHED_FIFO
   auto pending = std::make_unique<Pending>();
-  auto staged = std::make_unique<Raw>();
-  double staged_arrival = std::numeric_limits<double>::infinity();
-  bool has_staged = false;
+  // Per direction, the earliest message is kept "staged" outside its line (DelayLine exposes
+  // pop, not peek); a newcomer due earlier puts it back.
+  std::unique_ptr<Raw> staged[2] = {std::make_unique<Raw>(), std::make_unique<Raw>()};
+  double staged_arrival[2] = {0, 0};
+  bool has_staged[2] = {false, false};
   pollfd pfd{event_fd_, POLLIN, 0};
   std::int64_t done_since = 0;
   while (!stop.load(std::memory_order_relaxed)) {
-    // 1. Take new input into the delay line. The earliest message is kept "staged" outside the
-    //    line (DelayLine exposes pop, not peek); a newcomer due earlier puts it back.
-    while (inbox_->try_pop(*pending)) {
-      if (!line_->push(pending->msg, pending->arrival_s))
-        dirs_[direction_of_[pending->msg.channel]].overflow.fetch_add(1, std::memory_order_relaxed);
-      if (has_staged && pending->arrival_s < staged_arrival) {
-        ++reorders_;
-        line_->push(*staged, staged_arrival);
-        has_staged = false;
+    // 1. Take new input into the delay lines.
+    for (int d = 0; d < 2; ++d) {
+      while (inbox_[d]->try_pop(*pending)) {
+        if (!line_[d]->push(pending->msg, pending->arrival_s)) dirs_[d].overflow.fetch_add(1, std::memory_order_relaxed);
+        if (has_staged[d] && pending->arrival_s < staged_arrival[d]) {
+          ++reorders_;
+          line_[d]->push(*staged[d], staged_arrival[d]);
+          has_staged[d] = false;
+        }
       }
+      if (!has_staged[d])
+        has_staged[d] = line_[d]->pop_ready(std::numeric_limits<double>::infinity(), *staged[d], &staged_arrival[d]);
     }
-    if (!has_staged) has_staged = line_->pop_ready(std::numeric_limits<double>::infinity(), *staged, &staged_arrival);
-    // 2. Publish what is due.
+    // 2. Publish what is due (the earlier of the two directions first).
     const std::int64_t epoch = epoch_.load();
     const std::int64_t now_ns = monotonic_ns();
-    std::int64_t wait_ns = 20'000'000;
-    if (has_staged && epoch != 0) {
-      const std::int64_t due_ns = epoch * 1000 + static_cast<std::int64_t>(staged_arrival * 1e9);
+    std::int64_t wait_ns = kMaxSleepNs;
+    int next = -1;
+    for (int d = 0; d < 2; ++d)
+      if (has_staged[d] && (next < 0 || staged_arrival[d] < staged_arrival[next])) next = d;
+    if (next >= 0 && epoch != 0) {
+      const std::int64_t due_ns = epoch * 1000 + static_cast<std::int64_t>(staged_arrival[next] * 1e9);
       if (now_ns >= due_ns) {
-        comm_.publish_raw(channels_out_[staged->channel], staged->data, static_cast<unsigned>(staged->size));
+        const Raw& m = *staged[next];
+        comm_.publish_raw(channels_out_[m.channel], m.data, static_cast<unsigned>(m.size));
         lateness_.record(monotonic_ns() - due_ns);
-        dirs_[direction_of_[staged->channel]].forwarded.fetch_add(1, std::memory_order_relaxed);
-        has_staged = false;
+        dirs_[next].forwarded.fetch_add(1, std::memory_order_relaxed);
+        has_staged[next] = false;
         continue;
       }
-      wait_ns = due_ns - now_ns;
+      wait_ns = std::min(wait_ns, due_ns - now_ns);
     }
     // 3. Exit some time after the leader finished, if asked to.
     if (params_.idle_exit_s > 0) {
       const auto leader = session_->peer(Session::Msg::ROLE_LEADER);
       const bool done = leader.heard && (leader.state == Session::Msg::STATE_DONE || leader.state == Session::Msg::STATE_ABORTED);
-      if (done && !has_staged && line_->size() == 0) {
+      const bool empty = !has_staged[0] && !has_staged[1] && line_[0]->size() == 0 && line_[1]->size() == 0;
+      if (done && empty) {
         if (done_since == 0) done_since = now_ns;
         if (now_ns - done_since > static_cast<std::int64_t>(params_.idle_exit_s * 1e9)) break;
       } else {
         done_since = 0;
       }
     }
-    // 4. Sleep until then or until new input.
+    // 4. Sleep until then or until new input, never longer than kMaxSleepNs.
     timespec ts{static_cast<time_t>(wait_ns / 1'000'000'000), static_cast<long>(wait_ns % 1'000'000'000)};
     if (ppoll(&pfd, 1, &ts, nullptr) > 0) {
       std::uint64_t v;
@@ -158,7 +177,7 @@ nlohmann::json NetShim::statistics() const {
     const Direction& x = dirs_[d];
     j[names[d]] = {{"received", x.received.load()},   {"forwarded", x.forwarded.load()},
                    {"lost_by_model", x.lost.load()},  {"overflow", x.overflow.load()},
-                   {"malformed", x.malformed.load()}, {"before_session", x.before_session.load()},
+                   {"rejected", x.rejected.load()}, {"before_session", x.before_session.load()},
                    {"fifo_compatible", models_[d]->fifo_compatible()}};
   }
   auto us = [](double ns) { return ns / 1000.0; };
@@ -170,7 +189,8 @@ nlohmann::json NetShim::statistics() const {
                       {"p99_9", us(lateness_.quantile_ns(0.999))},
                       {"max", us(lateness_.max_ns())}};
   j["reorders_handled"] = reorders_;
-  j["in_flight_at_exit"] = line_->size();
+  j["in_flight_at_exit"] = line_[0]->size() + line_[1]->size();
+  j["capacity_per_direction"] = params_.capacity;
   return j;
 }
 

@@ -7,8 +7,18 @@
 // per direction, seeded, fed the same sequence of source times as phaselead-sim's in-process
 // channel, so the shim reproduces the simulator's delays message for message. The delay is
 // measured from the message's source time, so the transport latency up to the shim is absorbed.
-// Messages are held in phaselead::DelayLine (ordered by arrival); FIFO where the profile allows
-// it is the model's business. Drops (model loss, overflow, malformed, no session yet) are counted.
+// Messages are held in phaselead::DelayLine (ordered by arrival), one per direction with its own
+// capacity, so a flood one way cannot overflow the other; FIFO where the profile allows it is the
+// model's business. Drops (model loss, overflow, rejected, no session yet) are counted.
+//
+// Validation before scheduling (a message reaches the delay model only if it passed): its tag
+// (LcmComm, with a session key), then decode + the stations' checks (size, configuration hash,
+// finite and in-range values, sequence per sender instance and, with a key, the session's bound
+// instance), and a time window around now: at most validation.future_tolerance_us ahead and
+// past_window_s behind. The payload's time is trusted for nothing outside that window, so one
+// packet can neither block a FIFO direction nor re-time the shim. Rejected messages are counted
+// by reason (channel counters) and never forwarded. The timing thread never sleeps more than
+// 20 ms, so SIGINT/SIGTERM are always honoured promptly.
 //
 // Release grid: the receivers read their queues once per 1 kHz tick, so releasing a message at
 // its exact arrival or at the next tick boundary is indistinguishable to them — except that the
@@ -37,7 +47,11 @@ namespace phaselead::tools {
 struct NetShimParams {
   DelayParams leader_to_follower{};
   DelayParams follower_to_leader{};
-  std::size_t capacity{2048};  ///< in-flight messages (all channels): 2 s of 1 kHz traffic
+  std::size_t capacity{2048};  ///< in-flight messages per direction: 2 s of 1 kHz traffic
+  /// What a message must satisfy to be scheduled (the stations' own checks; config_hash is set
+  /// from the constructor's). num_weights: two-port weights per DOF (0: none expected).
+  ValidationParams validation{};
+  double past_window_s{1.0};   ///< oldest source time accepted, behind now [s]
   double idle_exit_s{0};       ///< exit after the leader reports DONE plus this grace [s]; 0 = only on signal
   /// Release each message at the first multiple of this period at or after its arrival time
   /// (the receivers' tick grid; they tick a phase offset after each boundary), which is exactly
@@ -59,9 +73,10 @@ class NetShim {
     Raw msg;
   };
   struct Direction {
-    std::atomic<std::uint64_t> received{0}, malformed{0}, before_session{0}, lost{0}, overflow{0},
+    std::atomic<std::uint64_t> received{0}, rejected{0}, before_session{0}, lost{0}, overflow{0},
         forwarded{0};
   };
+  static constexpr std::int64_t kMaxSleepNs = 20'000'000;  ///< bounded sleeps: signals honoured
 
   NetShim(LcmComm& comm, NetShimParams params, std::int64_t config_hash, std::string scenario);
   ~NetShim();
@@ -74,6 +89,7 @@ class NetShim {
 
  private:
   Reject on_data(int channel, const void* data, int size);
+  Reject validate(int channel, const void* data, int size, std::int64_t now_us, std::int64_t& utime);
   void reset_models(std::int64_t epoch);
 
   LcmComm& comm_;
@@ -84,8 +100,13 @@ class NetShim {
   std::unique_ptr<DelayModel> models_[2];
   Direction dirs_[2];
   std::atomic<std::int64_t> epoch_{0};
-  std::unique_ptr<SpscQueue<Pending, 1024>> inbox_;
-  std::unique_ptr<DelayLine<Raw>> line_;
+  std::unique_ptr<SpscQueue<Pending, 512>> inbox_[2];
+  std::unique_ptr<DelayLine<Raw>> line_[2];
+  SequenceTracker seq_[3];
+  ValidationParams vp_[3];
+  WireLeaderState scratch_state_{};
+  WireFollowerForce scratch_force_{};
+  std::unique_ptr<WireFollowerWeights> scratch_weights_;
   int event_fd_{-1};
   DurationHistogram<20000, 1000> lateness_{};  // publish time − scheduled arrival
   std::uint64_t reorders_{0};
