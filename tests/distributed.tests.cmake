@@ -2,7 +2,11 @@
 # network namespaces, so they need root; without it they are reported as skipped with the reason.
 if(TARGET phaselead-leader AND TARGET phaselead-follower AND TARGET phaselead-netshim AND TARGET phaselead-report
    AND TARGET phaselead-keygen)
-  foreach(case vs_sim vs_sim_two_port two_hosts lcm_logger lcm_report follower_killed no_shim hash_mismatch bad_messages)
+  # The fourth process of the hostile_* cases: forged and junk traffic without the session key.
+  add_executable(hostile_publisher hostile_publisher.cpp)
+  target_link_libraries(hostile_publisher PRIVATE phaselead_tools)
+  foreach(case vs_sim vs_sim_two_port two_hosts lcm_logger lcm_report follower_killed no_shim hash_mismatch bad_messages
+               hostile_forged_force hostile_forged_done hostile_replay hostile_far_future hostile_junk_flood)
     add_test(NAME distributed.${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_integration.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${case})
     set_tests_properties(distributed.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 LABELS distributed RUN_SERIAL TRUE)

@@ -4,6 +4,7 @@
 # SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
 #   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
 # CASE: vs_sim | vs_sim_two_port | two_hosts | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
+#       | hostile_forged_force | hostile_forged_done | hostile_replay | hostile_far_future | hostile_junk_flood
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
 SRC="$(readlink -f "$2")"
@@ -29,6 +30,7 @@ for t in leader follower netshim report keygen; do
 done
 OUT="$(mktemp -d /tmp/phaselead-dist-XXXXXX)"
 NS=()
+EXTRA_ARGS=()
 cleanup() {
   jobs -p | xargs -r kill 2>/dev/null
   for n in "${NS[@]}"; do ip netns del "$n" 2>/dev/null; done
@@ -218,6 +220,128 @@ for k in ("decode_failed", "wrong_size", "wrong_hash", "non_finite", "out_of_ran
     assert c[k] >= 1, f"no {k} rejection counted"
 PY
   "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "bad messages changed the run"
+  ;;
+hostile_forged_force|hostile_forged_done|hostile_far_future|hostile_junk_flood)
+  # A fourth process without the session key attacks a run (tests/hostile_publisher.cpp). The
+  # run must equal the simulator as an unattacked one does, and the counters must name the attack.
+  HP="$BUILD/tests/hostile_publisher"
+  [ -x "$HP" ] || { echo "SKIPPED: $HP not built"; exit 77; }
+  SHIM_EXIT=(--exit-after-leader 1)
+  case "$CASE" in
+  hostile_forged_force) ATTACK=(forge-force --channel PHASELEAD_FOLLOWER_FORCE_DELAYED --newtons 30 --seconds 3 --rate 1000) ;;
+  hostile_forged_done) ATTACK=(forge-done --count 3) ;;
+  hostile_far_future)
+    # Without a key (--insecure) unsigned packets reach the shim's time window: 25 s and 1000 s ahead.
+    unset PHASELEAD_KEY_FILE; EXTRA_ARGS=(--insecure); SHIM_EXIT=(--exit-after-leader 0)
+    ATTACK=(far-future --channel PHASELEAD_LEADER_STATE --ahead-s 25 --ahead-s 1000) ;;
+  hostile_junk_flood) ATTACK=(flood --channel PHASELEAD_FOLLOWER_FORCE --rate "${FLOOD_RATE:-10000}" --seconds 3) ;;
+  esac
+  [ "$CASE" = hostile_junk_flood ] && echo $(( ${FLOOD_RATE:-10000} * 3 )) > "$OUT/flood_packets"
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; HP=$4; NA=$5; shift 5; A=("${@:1:$NA}"); shift $NA
+    NX=$1; shift; X=("${@:1:$NX}"); shift $NX
+    "$B/netshim/phaselead-netshim" "$S" "$@" "${X[@]}" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
+    sleep 2; "$HP" "${A[@]}" > "$D/attack.log" 2>&1 || echo "attack failed: $(cat "$D/attack.log")"
+    wait $LE; RL=$?; wait $FO; RF=$?
+    if [ "${X[0]}" = "--exit-after-leader" ] && [ "${X[1]}" = 0 ]; then
+      sleep 0.5; kill -TERM $SH   # the shim must honour SIGTERM whatever it was sent
+      for i in $(seq 50); do kill -0 $SH 2>/dev/null || break; sleep 0.1; done
+      kill -0 $SH 2>/dev/null && { echo "netshim ignored SIGTERM"; kill -9 $SH; }
+    fi
+    wait $SH; RS=$?
+    cat /proc/net/snmp > "$D/udp_snmp"   # this namespace'"'"'s UDP counters (kernel drops)
+    echo "$RL $RF $RS" > "$D/exit_codes"; cat "$D/attack.log"
+    echo "exit codes: leader $RL follower $RF netshim $RS"' _ "$B" "$SCEN" "$OUT" "$HP" ${#ATTACK[@]} "${ATTACK[@]}" \
+      ${#SHIM_EXIT[@]} "${SHIM_EXIT[@]}" "${ARGS[@]}" "${EXTRA_ARGS[@]}" || fail "run failed"
+  /usr/bin/python3 - "$OUT" "$CASE" <<'PY' || fail "attack not contained or not counted"
+import csv, json, sys
+d, case = sys.argv[1:]
+rl, rf, rs = (int(x) for x in open(f"{d}/exit_codes").read().split())
+L = json.load(open(f"{d}/leader_stats.json")); F = json.load(open(f"{d}/follower_stats.json"))
+N = json.load(open(f"{d}/netshim_stats.json"))
+ch = lambda j, c: j["channels"]["PHASELEAD_" + c]
+rows = list(csv.DictReader(open(f"{d}/leader.csv")))
+print("exit codes", rl, rf, rs, "| leader stale episodes", L["stale_episodes"])
+assert not L["stale_episodes"], "the leader went stale: real follower input was lost"
+assert all(float(r["f_received"]) != 30.0 for r in rows), "a forged 30 N force was received"
+if case == "hostile_forged_force":
+    c = ch(L, "FOLLOWER_FORCE_DELAYED"); print(c)
+    assert c["bad_tag"] == 1500 and c["unauthenticated"] == 1500, "forgeries not all counted by reason"
+    assert c["accepted"] >= 0.99 * L["ticks_logged"], "the real follower was locked out"
+    assert rl == 9 and rf == 0 and rs == 0, "only the attacked leader raises the alarm (exit 9)"
+elif case == "hostile_forged_done":
+    for name, j in (("leader", L), ("follower", F), ("netshim", N)):
+        c = ch(j, "SESSION"); print(name, "SESSION", c)
+        assert c["bad_tag"] == 3, f"{name}: forged STATE_DONE not counted"
+    assert F["ticks_logged"] >= 0.99 * L["ticks_logged"], "the follower stopped early"
+    assert rl == 9 and rf == 9 and rs == 9, "every process raises the alarm (exit 9)"
+elif case == "hostile_far_future":
+    c = ch(N, "LEADER_STATE"); print("netshim LEADER_STATE", c)
+    assert c["future_time"] == 2, "the far-future packets were not rejected by the shim"
+    assert N["leader_to_follower"]["rejected"] == 2
+    assert F["station"]["stale_ticks"] == 0, "the follower went stale (blocked FIFO direction)"
+    assert rl == 0 and rf == 0 and rs == 0, "an insecure run without alarms exits 0 (the shim on SIGTERM too)"
+elif case == "hostile_junk_flood":
+    c = ch(N, "FOLLOWER_FORCE"); print("netshim FOLLOWER_FORCE", c)
+    # What the shim's process saw of the flood is counted by reason; what the kernel dropped
+    # before any process saw it (receive buffers full: 2 cores, 3 receivers) is in the
+    # namespace's UDP counters. Junk is never accepted: accepted <= the follower's messages.
+    junk = c["unauthenticated"] + c["unknown_key"] + c["bad_tag"] + c["decode_failed"]
+    snmp = [l.split() for l in open(f"{d}/udp_snmp") if l.startswith("Udp:")]
+    udp = dict(zip(snmp[0][1:], (int(x) for x in snmp[1][1:])))
+    print(f"junk counted by the shim {junk}, kernel receive-buffer drops (all sockets) {udp['RcvbufErrors']}")
+    assert junk > 0 and c["accepted"] <= F["ticks_logged"] + 1, "junk accepted"
+    assert junk + udp["RcvbufErrors"] >= int(open(f"{d}/flood_packets").read()), "part of the flood is not accounted for"
+    assert N["follower_to_leader"]["forwarded"] <= c["accepted"], "junk forwarded"
+    assert rs == 9 and rl == 0 and rf == 0, "the flooded shim raises the alarm (exit 9)"
+print("contained and counted:", case)
+PY
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "the attack changed the run"
+  ;;
+hostile_replay)
+  # Run 1 is recorded with lcm-logger; its capture is played back into run 2 (same key, same
+  # configuration): every replayed message is authentic but old and of other instances.
+  command -v lcm-logger >/dev/null && command -v lcm-logplayer >/dev/null || { echo "SKIPPED: lcm-logger/lcm-logplayer not installed"; exit 77; }
+  mkdir -p "$OUT/run1"
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; shift 3
+    lcm-logger --quiet "$D/run1.lcmlog" > "$D/logger.log" 2>&1 & LG=$!
+    sleep 0.3
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D/run1" > "$D/run1/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D/run1" > "$D/run1/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D/run1" > "$D/run1/leader.log" 2>&1; RL=$?
+    wait $FO; wait $SH; kill -INT $LG; wait $LG
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
+    sleep 1.5; lcm-logplayer "$D/run1.lcmlog" > "$D/player.log" 2>&1
+    wait $LE; RL=$?; wait $FO; RF=$?; wait $SH; RS=$?
+    echo "$RL $RF $RS" > "$D/exit_codes"; echo "exit codes: leader $RL follower $RF netshim $RS"' _ "$B" "$SCEN" "$OUT" "${ARGS[@]}" || fail "run failed"
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "replay not contained or not counted"
+import json, sys
+d = sys.argv[1]
+rl, rf, rs = (int(x) for x in open(f"{d}/exit_codes").read().split())
+L = json.load(open(f"{d}/leader_stats.json")); F = json.load(open(f"{d}/follower_stats.json"))
+N = json.load(open(f"{d}/netshim_stats.json"))
+def alarms(j):
+    return {c: {k: v for k, v in x.items() if k in ("replayed", "unbound_instance", "outside_window", "stale_instance") and v}
+            for c, x in j["channels"].items()}
+for name, j in (("leader", L), ("follower", F), ("netshim", N)):
+    print(name, alarms(j))
+assert not L["stale_episodes"], "the replay made the leader stale"
+assert N["channels"]["PHASELEAD_SESSION"]["outside_window"] > 0, "old SESSION messages re-timed the shim"
+old = lambda c: c["outside_window"] + c["unbound_instance"]
+assert old(N["channels"]["PHASELEAD_LEADER_STATE"]) > 0 and old(N["channels"]["PHASELEAD_FOLLOWER_FORCE"]) > 0, "old data not named by the shim"
+for d_, c_ in (("leader_to_follower", "LEADER_STATE"), ("follower_to_leader", "FOLLOWER_FORCE")):
+    assert N[d_]["forwarded"] <= N["channels"]["PHASELEAD_" + c_]["accepted"], "old data was forwarded"
+assert L["channels"]["PHASELEAD_FOLLOWER_FORCE_DELAYED"]["unbound_instance"] > 0, "old follower data not named"
+assert F["channels"]["PHASELEAD_LEADER_STATE_DELAYED"]["unbound_instance"] > 0, "old leader data not named"
+assert rl == 9 and rf == 9 and rs == 9, "every process raises the alarm (exit 9) and the shim exits"
+print("replay contained and counted")
+PY
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "the replay changed the run"
   ;;
 *) echo "unknown case $CASE"; exit 2 ;;
 esac
