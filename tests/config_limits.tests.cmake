@@ -38,3 +38,22 @@ pl_cfg_bad(compensate_delay_nan phaselead-compensate "--delay-ms: nan is not fin
            -i ${PROJECT_SOURCE_DIR}/scenarios/data/reaching_60s.csv --delay-ms nan)
 pl_cfg_bad(compensate_xi_inf phaselead-compensate "--xi: inf is not finite"
            -i ${PROJECT_SOURCE_DIR}/scenarios/data/reaching_60s.csv --xi inf)
+
+# Session keys (authenticated links): no key and no --insecure, a key file others can read, a
+# malformed one, both --key and --insecure, and phaselead-keygen over an existing file are all
+# refused with the reason before any handshake.
+if(TARGET phaselead-keygen)
+  set(KH "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef")
+  file(WRITE ${D}/open.key "phaselead-key v1 1 ${KH}\n")
+  file(CHMOD ${D}/open.key PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ)
+  file(WRITE ${D}/short.key "phaselead-key v1 1 abcd\n")
+  file(CHMOD ${D}/short.key PERMISSIONS OWNER_READ OWNER_WRITE)
+  file(WRITE ${D}/good.key "phaselead-key v1 1 ${KH}\n")
+  file(CHMOD ${D}/good.key PERMISSIONS OWNER_READ OWNER_WRITE)
+  pl_cfg_bad(leader_no_key phaselead-leader "no session key: give --key FILE" ${S} --wait-timeout 1)
+  set_tests_properties(config.bad.leader_no_key PROPERTIES ENVIRONMENT_MODIFICATION "PHASELEAD_KEY_FILE=unset:")
+  pl_cfg_bad(follower_open_key phaselead-follower "readable or writable by group/others" ${S} --key ${D}/open.key --wait-timeout 1)
+  pl_cfg_bad(netshim_short_key phaselead-netshim "must be 64 hex digits" ${S} --key ${D}/short.key)
+  pl_cfg_bad(leader_key_and_insecure phaselead-leader "exclude each other" ${S} --key ${D}/good.key --insecure --wait-timeout 1)
+  pl_cfg_bad(keygen_never_overwrites phaselead-keygen "File exists" ${D}/good.key)
+endif()
