@@ -293,12 +293,24 @@ elif case == "hostile_junk_flood":
     udp = dict(zip(snmp[0][1:], (int(x) for x in snmp[1][1:])))
     print(f"junk counted by the shim {junk}, kernel receive-buffer drops (all sockets) {udp['RcvbufErrors']}")
     assert junk > 0 and c["accepted"] <= F["ticks_logged"] + 1, "junk accepted"
+    lm = ch(L, "FOLLOWER_FORCE_DELAYED")["missing"]
+    print(f"real follower messages missing at the leader {lm} (model losses {N['follower_to_leader']['lost_by_model']})")
+    if udp["RcvbufErrors"] == 0:
+        assert lm == N["follower_to_leader"]["lost_by_model"], "real messages lost without a kernel drop"
+    else:  # the machine could not keep up (other load): the loss is real, so it must be named
+        assert lm > N["follower_to_leader"]["lost_by_model"], "kernel drops but no missing message counted"
+        open(f"{d}/kernel_dropped", "w").write(str(udp["RcvbufErrors"]))
     assert junk + udp["RcvbufErrors"] >= int(open(f"{d}/flood_packets").read()), "part of the flood is not accounted for"
     assert N["follower_to_leader"]["forwarded"] <= c["accepted"], "junk forwarded"
     assert rs == 9 and rl == 0 and rf == 0, "the flooded shim raises the alarm (exit 9)"
 print("contained and counted:", case)
 PY
-  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "the attack changed the run"
+  if [ -f "$OUT/kernel_dropped" ]; then
+    # Real messages were lost in the kernel (counted above): the force cannot equal the simulator's.
+    echo "NOTE: the kernel dropped $(cat "$OUT/kernel_dropped") packets under this machine's load; losses named, no comparison"
+  else
+    "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "the attack changed the run"
+  fi
   ;;
 hostile_replay)
   # Run 1 is recorded with lcm-logger; its capture is played back into run 2 (same key, same

@@ -226,6 +226,7 @@ TEST(AuthenticatedLink, OnlyTheBoundPeersAuthenticMessagesArriveAndEveryOtherIsN
   EXPECT_EQ(c.get(Reject::stale_instance), 1u);
   EXPECT_EQ(c.get(Reject::before_session), 1u);
   EXPECT_EQ(c.security_alarms(), 7u);
+  EXPECT_EQ(c.missing.load(), 0u);  // seq 0, 1 of instance 42, then 0 of 43 (a resync): no gap
   std::string summary;
   EXPECT_EQ(security_alarms(comm, &summary), 7u);
   EXPECT_NE(summary.find("bad_tag x 2"), std::string::npos) << summary;
@@ -287,4 +288,16 @@ TEST(AuthenticatedSession, ForgedDoneOldCapturesAndReplaysDoNotTouchThePeerTable
   EXPECT_EQ(session.peer(Session::Msg::ROLE_LEADER).state, std::int8_t{Session::Msg::STATE_RUNNING});
   inject(signed_bytes(msg(4, now_utime(), Session::Msg::STATE_DONE), cp.auth.get()));  // the real end
   EXPECT_EQ(session.peer(Session::Msg::ROLE_LEADER).state, std::int8_t{Session::Msg::STATE_DONE});
+}
+
+TEST(SequenceTracker, NamesTheMessagesThatNeverArrived) {
+  SequenceTracker t;
+  EXPECT_EQ(t.check(9, 0, 100), Reject::accepted);
+  EXPECT_EQ(t.check(9, 1, 101), Reject::accepted);
+  EXPECT_EQ(t.last_gap(), 0u);
+  EXPECT_EQ(t.check(9, 5, 105), Reject::accepted);  // 2, 3, 4 lost on the way
+  EXPECT_EQ(t.last_gap(), 3u);
+  EXPECT_EQ(t.check(9, 4, 104), Reject::seq_backwards);
+  EXPECT_EQ(t.check(10, 0, 200), Reject::accepted);  // a restarted sender: no gap
+  EXPECT_EQ(t.last_gap(), 0u);
 }

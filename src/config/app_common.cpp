@@ -141,6 +141,7 @@ nlohmann::json to_json(const ChannelCounters& c) {
   for (int i = 0; i < static_cast<int>(Reject::kCount); ++i)
     j[to_string(static_cast<Reject>(i))] = c.by_reason[i].load();
   j["rejected"] = c.rejected();
+  j["missing"] = c.missing.load();
   return j;
 }
 

@@ -78,6 +78,7 @@ class LcmComm {
       if (r == Reject::accepted) r = decode_validate(data, size, now, vp, *st, *scratch);
       if (r == Reject::accepted) {
         c->last_receive_utime.store(now, std::memory_order_relaxed);
+        if (const std::uint64_t gap = st->last_gap()) c->missing.fetch_add(gap, std::memory_order_relaxed);
         if (!q.try_push(*scratch)) r = Reject::queue_full;
         else if (rx_fd_ >= 0) signal_receive();
       }

@@ -48,6 +48,9 @@ constexpr bool is_security_alarm(Reject r) noexcept {
 struct ChannelCounters {
   std::array<std::atomic<std::uint64_t>, static_cast<int>(Reject::kCount)> by_reason{};
   std::atomic<std::uint64_t> received{0};
+  /// Sequence numbers skipped between accepted messages of one sender instance: messages that
+  /// never arrived (the netshim's model losses, or drops on the way, e.g. under a flood).
+  std::atomic<std::uint64_t> missing{0};
   std::atomic<std::int64_t> last_receive_utime{0};
   void count(Reject r) noexcept { by_reason[static_cast<int>(r)].fetch_add(1, std::memory_order_relaxed); }
   std::uint64_t get(Reject r) const noexcept { return by_reason[static_cast<int>(r)].load(std::memory_order_relaxed); }
@@ -106,11 +109,14 @@ class SequenceTracker {
   }
   std::uint64_t resyncs() const noexcept { return resyncs_; }
   std::int64_t instance() const noexcept { return instance_; }
+  /// Sequence numbers the last accepted message skipped (0 after a resync or the first message).
+  std::uint64_t last_gap() const noexcept { return last_gap_; }
 
  private:
   Reject accept(std::int64_t inst, std::int64_t seq, std::int64_t utime, bool resync) noexcept {
     if (secure_ && seq < 0) return Reject::replayed;  // outside any window
     if (resync) ++resyncs_;
+    last_gap_ = has_ && !resync && seq > last_seq_ + 1 ? static_cast<std::uint64_t>(seq - last_seq_ - 1) : 0;
     if (!has_ || resync) window_ = ReplayWindow{};
     has_ = true;
     instance_ = inst;
@@ -122,7 +128,7 @@ class SequenceTracker {
   bool has_{false}, secure_{false};
   const std::atomic<std::int64_t>* bound_{nullptr};
   std::int64_t instance_{0}, last_seq_{0}, last_utime_{0};
-  std::uint64_t resyncs_{0};
+  std::uint64_t resyncs_{0}, last_gap_{0};
   ReplayWindow window_{};
 };
 
