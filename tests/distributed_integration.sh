@@ -3,7 +3,7 @@
 # private network namespaces so no LCM packet leaves the machine. Exit 77 = skipped (ctest
 # SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
 #   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
-# CASE: vs_sim | vs_sim_two_port | two_hosts | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
+# CASE: vs_sim | vs_sim_two_port | two_hosts | three_clocks | never_joins | link_lost | bridge | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
 #       | hostile_forged_force | hostile_forged_done | hostile_replay | hostile_far_future | hostile_junk_flood
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
@@ -56,14 +56,9 @@ run_three() {  # all three processes in one private namespace; extra args for al
     [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" "$@"
 }
 
-case "$CASE" in
-vs_sim|vs_sim_two_port)
-  run_three "${ARGS[@]}" || fail "a process failed"
-  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "distributed run differs from phaselead-sim beyond tolerance"
-  ;;
-two_hosts)
-  # Host A (leader + netshim) and host B (follower): two namespaces joined by a veth pair,
-  # LCM udpm with ttl=1 routed over the veth. Addresses exist only inside these namespaces.
+# Host A and host B: two namespaces joined by a veth pair (10.201.0.1 / .2), LCM udpm with ttl=1
+# routed over the veth. Addresses exist only inside these namespaces. Sets A, Bn, URL.
+two_hosts_setup() {
   A=phl_a_$$; Bn=phl_b_$$
   ip netns add $A && NS+=($A) && ip netns add $Bn && NS+=($Bn) || fail "ip netns add"
   ip link add vA_$$ type veth peer name vB_$$ || fail "veth"
@@ -73,6 +68,17 @@ two_hosts)
   ip -n $A link set vA_$$ up multicast on && ip -n $Bn link set vB_$$ up multicast on
   ip -n $A route add 224.0.0.0/4 dev vA_$$ && ip -n $Bn route add 224.0.0.0/4 dev vB_$$
   URL="udpm://239.255.76.68:7668?ttl=1"
+}
+
+case "$CASE" in
+vs_sim|vs_sim_two_port)
+  run_three "${ARGS[@]}" || fail "a process failed"
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "distributed run differs from phaselead-sim beyond tolerance"
+  ;;
+two_hosts)
+  # Host A (leader + netshim) and host B (follower): two namespaces joined by a veth pair,
+  # LCM udpm with ttl=1 routed over the veth. Addresses exist only inside these namespaces.
+  two_hosts_setup
   ip netns exec $A "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
   ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
   ip netns exec $A "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
@@ -80,6 +86,159 @@ two_hosts)
   echo "exit codes: leader $RL follower $RF netshim $RS"
   [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ] || fail "a process failed"
   "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "two-host run differs from phaselead-sim beyond tolerance"
+  ;;
+three_clocks)
+  # Two hosts (veth), three clocks: leader +1 h, follower +0 h and 100 ppm fast (-1 h against
+  # the leader), netshim +2 h and 100 ppm slow (+1 h against the leader). Time namespaces shift
+  # CLOCK_MONOTONIC, --test-clock-ppm scales it. Asymmetric network: leader->follower triangular
+  # 60-100 ms, follower->leader constant 80 ms. Every process must exit 0, the metrics must match
+  # phaselead-sim, and each estimated offset must be within 200 us of the true one.
+  unshare --fork --time --monotonic 1 true 2>/dev/null || { echo "SKIPPED: no time namespaces (kernel < 5.6?)"; exit 77; }
+  two_hosts_setup
+  X=("${ARGS[@]}" --set delay.follower_to_leader.profile=constant --set delay.follower_to_leader.constant_ms=80)
+  ip netns exec $A unshare --fork --time --monotonic 7200 "$B/netshim/phaselead-netshim" "$SCEN" "${X[@]}" --lcm-url "$URL" \
+    --test-clock-ppm -100 --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
+  ip netns exec $Bn unshare --fork --time --monotonic 0 "$B/follower/phaselead-follower" "$SCEN" "${X[@]}" --lcm-url "$URL" \
+    --test-clock-ppm 100 --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
+  ip netns exec $A unshare --fork --time --monotonic 3600 "$B/leader/phaselead-leader" "$SCEN" "${X[@]}" --lcm-url "$URL" \
+    --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
+  wait $FO; RF=$?; wait $SH; RS=$?
+  echo "exit codes: leader $RL follower $RF netshim $RS"
+  [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ] || fail "a process failed"
+  "$B/report/phaselead-report" "$SCEN" "${X[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "three-clock run differs from phaselead-sim beyond tolerance"
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "clock offset estimates"
+import json, sys
+d = sys.argv[1]
+clocks = {"leader": 3600.0, "follower": 0.0, "netshim": 7200.0}  # namespace offsets [s]
+for who in ("follower", "netshim"):
+    c = json.load(open(f"{d}/{who}_stats.json"))["clock"]
+    tc = c["test_clock"]
+    # reference - local: the namespace difference, minus what the scaled clock gained since its pivot
+    truth = clocks["leader"] - clocks[who] - (tc["rate"] - 1.0) * tc["seconds_since_pivot"]
+    err_us = (c["offset_s"] - truth) * 1e6
+    print(f"{who}: offset {c['offset_s']:+.6f} s, true {truth:+.6f} s, error {err_us:+.1f} us, "
+          f"uncertainty +-{c['uncertainty_us']:.0f} us, skew {c['skew_ppm']:+.1f} ppm, "
+          f"{c['samples']['accepted']} of {c['responses']} samples")
+    # The goal is 200 us (measured: bench/clock_sync_accuracy.sh); on a loaded machine the bound
+    # that must hold is the reported one, half the best round trip (+ 50 us of extrapolation).
+    assert abs(err_us) < max(200.0, c["uncertainty_us"] + 50.0), f"{who}: offset error {err_us:.0f} us"
+    assert abs(c["skew_ppm"] - (1.0 - tc["rate"]) * 1e6) < 20, f"{who}: skew {c['skew_ppm']} ppm"
+# The leader's delay estimate of the follower's data (constant 80 ms in the shim) after 1 s: the
+# filtered per-message delay (comm-thread receive - source time on the session clock, median of
+# 64) within 0.5 ms at p99; the tick-based delay the one-port uses is printed beside it.
+import csv
+rows = [r for r in csv.DictReader(open(f"{d}/leader.csv")) if float(r["t"]) >= 1.0 and float(r["delay_f2l_meas_filtered"]) >= 0]
+est = sorted(abs(float(r["delay_f2l_meas_filtered"]) - 0.080) for r in rows)
+meas = sorted(float(r["delay_f2l_meas"]) - 0.080 for r in rows)
+tick = sorted(abs(float(r["delay_f2l"]) - 0.080) for r in rows)
+q = lambda v, p: v[min(len(v) - 1, int(p * len(v)))]
+print(f"leader delay vs the shim's 80 ms: filtered estimate p99 error {q(est, 0.99)*1e3:.3f} ms; per-message "
+      f"median {q(meas, 0.5)*1e3:+.3f} ms, p99 {q(meas, 0.99)*1e3:+.3f} ms; tick-based p99 {q(tick, 0.99)*1e3:.3f} ms "
+      f"over {len(rows)} ticks")
+# The 0.5 ms goal is measured by bench/clock_sync_accuracy.sh; this shared, loaded machine wakes
+# comm threads late by up to a tick now and then, so the test holds the estimate to 2 ticks: a
+# wrong clock mapping would be off by the clocks' difference (hours) or drift with the skew.
+assert len(rows) > 1000 and q(est, 0.99) < 2e-3, "delay estimate off by more than 2 ms (p99)"
+# Link health: 10 Hz samples with offsets, and (almost) every expected message received.
+for who in ("leader", "follower"):
+    l = json.load(open(f"{d}/{who}_stats.json"))["link"]
+    print(f"{who}: received {l['received']} of {l['expected']} expected, {len(l['samples_10hz'])} samples at 10 Hz, "
+          f"stale episodes {l['stale_episodes']}")
+    assert len(l["samples_10hz"]) >= 50 and l["success_rate"] > 0.95 and not l["lost"]
+PY
+  ;;
+never_joins)
+  # A peer that never joins: each side alone must give up within its wait timeout, exit 3 and
+  # say why in one line.
+  in_netns bash -c '
+    B=$1; S=$2; D=$3
+    "$B/leader/phaselead-leader" "$S" --duration 2 --wait-timeout 2 --log-dir "$D/l" > "$D/leader.log" 2>&1; RL=$?
+    "$B/follower/phaselead-follower" "$S" --duration 2 --wait-timeout 2 --log-dir "$D/f" > "$D/follower.log" 2>&1; RF=$?
+    echo "exit codes: leader $RL follower $RF"; tail -1 "$D/leader.log"; tail -1 "$D/follower.log"
+    [ $RL = 3 ] && [ $RF = 3 ] && tail -1 "$D/leader.log" | grep -q "no follower" && tail -1 "$D/follower.log" | grep -q "leader never joined"' _ "$B" "$SCEN" "$OUT" \
+    || fail "a lonely station did not exit 3 with its reason"
+  ;;
+link_lost)
+  # (1) Data flows, then the netshim dies at ~2.5 s: both stations must stop --link-timeout
+  # (1 s) after their peer's data stopped, with exit 5 and the reason -- not hold on stale
+  # input until their 20 s are over.
+  in_netns bash -c '
+    B=$1; S=$2; D=$3
+    "$B/netshim/phaselead-netshim" "$S" --duration 20 --log-dir "$D/n" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" --duration 20 --link-timeout 1 --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" --duration 20 --link-timeout 1 --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
+    sleep 3; kill -9 $SH
+    wait $LE; RL=$?; wait $FO; RF=$?
+    echo "exit codes: leader $RL follower $RF"; tail -1 "$D/leader.log"; tail -1 "$D/follower.log"
+    [ $RL = 5 ] && [ $RF = 5 ] && tail -1 "$D/leader.log" | grep -q "STOPPED: link lost: no data from the peer"' _ "$B" "$SCEN" "$OUT" \
+    || fail "stations that lost their link did not stop with exit 5"
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "link statistics"
+import json, sys
+for who in ("leader", "follower"):
+    j = json.load(open(f"{sys.argv[1]}/{who}_stats.json"))
+    l = j["link"]
+    last_rx = max(s["t_s"] for s in l["samples_10hz"] if s["silent_s"] < 0.2)
+    print(f"{who}: {j['abort_reason']}; ran {j['ticks_logged']} ticks, received {l['received']}, "
+          f"data last seen ~{last_rx:.1f} s, stopped at {j['ticks_logged'] / 1000:.2f} s")
+    # (the follower may hear the leader abort before its own supervision fires: same exit 5)
+    assert (l["lost"] or j.get("leader_aborted")) and l["received"] > 500, "the link never worked or was not declared lost"
+    # stopped about 1 s after the data stopped: the 10 Hz supervision adds <= 0.1 s, the loop's
+    # stop and scheduling on a loaded machine some more; 20 s would mean no supervision at all
+    assert j["ticks_logged"] < (last_rx + 1.0 + 2.0) * 1000, "stopped too late after the link was lost"
+PY
+  # (2) The stations find each other but no data ever gets through (no netshim: nothing is
+  # republished on the delayed channels): both stop after --link-timeout, exit 7 (no data).
+  # (3) The follower waits longer (--link-timeout 30): the leader gives up first and aborts the
+  # session; the follower, which never got data either, must not call that a clean end (0).
+  in_netns bash -c '
+    B=$1; S=$2; D=$3
+    "$B/follower/phaselead-follower" "$S" --duration 20 --link-timeout 1 --log-dir "$D/f1" > "$D/follower1.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" --duration 20 --link-timeout 1 --log-dir "$D/l1" > "$D/leader1.log" 2>&1; RL=$?
+    wait $FO; RF=$?
+    "$B/follower/phaselead-follower" "$S" --duration 20 --link-timeout 30 --log-dir "$D/f2" > "$D/follower2.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" --duration 20 --link-timeout 1 --log-dir "$D/l2" > "$D/leader2.log" 2>&1; RL2=$?
+    wait $FO; RF2=$?
+    echo "no data: exit codes leader $RL follower $RF; follower with the longer timeout: leader $RL2 follower $RF2"
+    tail -1 "$D/leader1.log"; tail -1 "$D/follower2.log"
+    [ $RL = 7 ] && [ $RF = 7 ] && [ $RL2 = 7 ] && [ $RF2 = 7 ] &&
+      tail -1 "$D/leader1.log" | grep -q "STOPPED: no data from the peer for" &&
+      tail -1 "$D/follower2.log" | grep -q "the leader aborted the session and no data"' _ "$B" "$SCEN" "$OUT" \
+    || fail "stations without any data did not stop with exit 7 and their reason"
+  ;;
+bridge)
+  # Two sites that share no multicast route: namespaces joined by a veth with unicast addresses
+  # only; each site's LCM stays on its own loopback (ttl=0). One netshim endpoint per site
+  # carries the channels over UDP and applies its incoming direction's delay model. Three
+  # clocks again (leader site +1 h, follower 0 h, follower-site endpoint +2 h).
+  unshare --fork --time --monotonic 1 true 2>/dev/null || { echo "SKIPPED: no time namespaces"; exit 77; }
+  A=phl_a_$$; Bn=phl_b_$$
+  ip netns add $A && NS+=($A) && ip netns add $Bn && NS+=($Bn) || fail "ip netns add"
+  ip link add vA_$$ type veth peer name vB_$$ || fail "veth"
+  ip link set vA_$$ netns $A && ip link set vB_$$ netns $Bn
+  ip -n $A addr add 10.202.0.1/24 dev vA_$$ && ip -n $Bn addr add 10.202.0.2/24 dev vB_$$
+  for n in $A $Bn; do ip -n $n link set lo up multicast on && ip -n $n route add 224.0.0.0/4 dev lo; done
+  ip -n $A link set vA_$$ up && ip -n $Bn link set vB_$$ up
+  ip netns exec $A unshare --fork --time --monotonic 3600 "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --site leader \
+    --bridge-listen 10.202.0.1:7790 --bridge-peer 10.202.0.2:7790 --log-dir "$OUT/a" > "$OUT/netshim_a.log" 2>&1 & SA=$!
+  ip netns exec $Bn unshare --fork --time --monotonic 7200 "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --site follower \
+    --bridge-listen 10.202.0.2:7790 --bridge-peer 10.202.0.1:7790 --log-dir "$OUT/b" > "$OUT/netshim_b.log" 2>&1 & SB=$!
+  ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
+  ip netns exec $A unshare --fork --time --monotonic 3600 "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
+  wait $FO; RF=$?; wait $SA; RA=$?; wait $SB; RB=$?
+  echo "exit codes: leader $RL follower $RF endpoints $RA $RB"
+  [ $RL = 0 ] && [ $RF = 0 ] && [ $RA = 0 ] && [ $RB = 0 ] || fail "a process failed"
+  ip netns exec $A ip route show | grep -q "224.0.0.0/4 dev lo" || fail "multicast route not on lo only"
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "bridged run differs from phaselead-sim beyond tolerance"
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "bridge statistics"
+import json, sys
+d = sys.argv[1]
+for e in ("a", "b"):
+    j = json.load(open(f"{d}/{e}/netshim_stats.json"))
+    br = j["bridge"]
+    print(f"endpoint {e} ({br['site']}): sent {br['sent']} received {br['received']} echoes suppressed {br['echoes_suppressed']}; "
+          f"L->F forwarded {j['leader_to_follower']['forwarded']}, F->L forwarded {j['follower_to_leader']['forwarded']}")
+    assert br["sent"] > 1000 and br["received"] > 1000 and br["malformed"] == 0
+PY
   ;;
 lcm_logger)
   command -v lcm-logger >/dev/null || { echo "SKIPPED: lcm-logger not installed"; exit 77; }

@@ -2,6 +2,7 @@
 // hook and the delay estimator: pure logic, no network, no root.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -81,6 +82,30 @@ TEST(ClockOffsetFilter, ConvergesOnOffsetAndSkewDespiteJitterAndSpikes) {
   EXPECT_LT(std::abs(f.offset_at(t + 1'000'000'000) - c.true_offset(t + 1'000'000'000)), 25'000);
   EXPECT_GE(f.uncertainty_ns(), 60'000.0);  // half the smallest round trip
   EXPECT_LE(f.uncertainty_ns(), 80'000.0);
+}
+
+// A loaded host: every timestamp is late by a scheduling delay of 150 us on average (heavy
+// tail), independently on each side. The offset of one sample is then off by ~100 us, and a slope
+// fitted over the 3.2 s window alone moves by tens of ppm; the skew from the best sample of
+// every 0.5 s over the anchors' span stays within a few ppm of the truth.
+TEST(ClockOffsetFilter, SkewFromLongBaselineAnchorsOnALoadedHost) {
+  const Clocks c{3'600'000'000'000, -100e-6};  // 1 h ahead, 100 ppm slow
+  std::mt19937_64 rng(11);
+  std::exponential_distribution<double> sched(1.0 / 150'000.0);
+  ClockOffsetFilter f;
+  std::int64_t t = 1'000'000'000;
+  double worst_after_8s = 0;
+  for (int k = 0; k < 300; ++k, t += 50'000'000) {  // 20 Hz for 15 s
+    const auto up = 40'000 + static_cast<std::int64_t>(sched(rng));
+    const auto down = 40'000 + static_cast<std::int64_t>(sched(rng));
+    f.add(exchange(c, t, up, 5'000, down));
+    if (k >= 160) worst_after_8s = std::max(worst_after_8s, std::abs(f.skew_ppm() + 100.0));
+  }
+  ASSERT_TRUE(f.converged());
+  EXPECT_LT(worst_after_8s, 10.0) << "skew estimate error after 8 s [ppm]; resets " << f.counters().resets
+                                  << ", gated " << f.counters().rtt_gated << ", outliers " << f.counters().outliers
+                                  << ", accepted " << f.counters().accepted;
+  EXPECT_LT(std::abs(f.offset_at(t) - c.true_offset(t)), 100'000);
 }
 
 TEST(ClockOffsetFilter, AsymmetryBoundHoldsForConstantAsymmetricPath) {
@@ -181,7 +206,7 @@ TEST(ClockRateHook, ScalesAroundThePivotAndInvertsExactly) {
   EXPECT_EQ(scaled_from_raw_ns(r0), r0);
 }
 
-TEST(DelayEstimator, FiltersNoiseClipsSpikesFollowsSteps) {
+TEST(DelayEstimator, MedianIgnoresLateBurstsAndFollowsSteps) {
   DelayEstimator e;
   EXPECT_FALSE(e.has_estimate());
   EXPECT_TRUE(std::isnan(e.estimate()));
@@ -189,18 +214,23 @@ TEST(DelayEstimator, FiltersNoiseClipsSpikesFollowsSteps) {
   std::normal_distribution<double> noise(0.0, 1e-3);
   double t = 0;
   for (int k = 0; k < 3000; ++k, t += 1e-3) e.add(0.060 + noise(rng), t);
-  EXPECT_NEAR(e.estimate(), 0.060, 3e-4);
-  EXPECT_NEAR(e.spread_s(), 1e-3, 2e-4);
+  EXPECT_NEAR(e.estimate(), 0.060, 4e-4);
+  EXPECT_NEAR(e.spread_s(), 1e-3, 3e-4);
+  // A loaded host delivers 20 messages in a row 20 ms late (one-sided): the mean of the window
+  // would move by 20/64 * 20 ms = 6 ms; the median by less than the noise.
   const double before = e.estimate();
-  e.add(0.500, t);  // one 500 ms straggler moves the estimate by < clip · spread · alpha
-  EXPECT_LT(e.estimate() - before, 1e-4);
-  EXPECT_GE(e.clipped(), 1u);
-  for (int k = 0; k < 5000; ++k, t += 1e-3) e.add(0.080 + noise(rng), t);  // the path got 20 ms slower
-  EXPECT_NEAR(e.estimate(), 0.080, 5e-4);
+  for (int k = 0; k < 20; ++k, t += 1e-3) e.add(0.080 + noise(rng), t);
+  EXPECT_LT(e.estimate() - before, 1e-3);
+  for (int k = 0; k < 200; ++k, t += 1e-3) e.add(0.090 + noise(rng), t);  // the path got 30 ms slower
+  EXPECT_NEAR(e.estimate(), 0.090, 4e-4);
   e.add(std::nan(""), t);
   e.add(-1.0, t);
   EXPECT_EQ(e.ignored(), 2u);
+  EXPECT_EQ(e.samples(), 3220);
   PHASELEAD_EXPECT_NO_ALLOC(e.add(0.08, t + 1e-3));
+  DelayEstimatorParams bad;
+  bad.window = 0;
+  EXPECT_THROW(DelayEstimator{bad}, std::invalid_argument);
 }
 
 TEST(ReferenceClock, LoopSleepsUntilMappedDeadlines) {
@@ -213,6 +243,7 @@ TEST(ReferenceClock, LoopSleepsUntilMappedDeadlines) {
   lp.max_ticks = 5;
   std::atomic<bool> stop{false};
   auto stats = std::make_unique<LoopStatistics>(lp.period_ns);
+  // Under load the loop may skip periods (index jumps): check each tick that ran against its index.
   std::int64_t deadlines[5]{}, wakes[5]{};
   bool ran[5]{};
   std::uint64_t n = 0;

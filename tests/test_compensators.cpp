@@ -150,7 +150,7 @@ TEST(Compensators, FilteredDelayEstimate) {
   b.receive(y, s.t.back() + 1e-3, 1 << 20, s.t.back() + 0.501);
   EXPECT_LT(b.delay_in_use(s.t.back() + 0.501), 0.1 + 1e-3);
   CompensatorParams bad = filtered;
-  bad.delay_filter.time_constant_s = 0;
+  bad.delay_filter.window = 0;
   EXPECT_THROW(OnePortCompensator<double>{bad}, std::invalid_argument);
 }
 

@@ -19,6 +19,7 @@ using namespace phaselead::tools;
 TEST(NetShim, FollowsDelayModelsPerDirection) {
   constexpr std::int64_t kHash = 77;
   NetShimParams p;
+  p.clocks_synchronised = true;  // one process, one clock: no leader answers a time transfer here
   p.leader_to_follower.profile = DelayProfile::constant;
   p.leader_to_follower.constant_ms = 20;
   p.leader_to_follower.loss = LossKind::bernoulli;

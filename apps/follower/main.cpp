@@ -3,7 +3,8 @@
 // real-time thread, talking LCM through a communication thread.
 //   phaselead-follower scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY] ...
 // Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT,
-// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction,
+// 5 link lost (the peer's data stopped for longer than --link-timeout), 6 a log could not be
+// written, 7 no data received, 8 stale beyond --max-stale-fraction,
 // 9 security alarm (forged / unauthenticated / replayed / unbound messages were rejected).
 #include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-stale-fraction", opt.max_stale_fraction,
                  "exit 8 when the peer's input was stale for more than this fraction of the ticks")
       ->check(finite_in(0, 1));
+  app.add_option("--link-timeout", opt.link_timeout_s,
+                 "stop when the peer's data stays away this many seconds (0: never): exit 5, or 7 if none ever came")
+      ->check(finite_in(0, 3600));
   CLI11_PARSE(app, argc, argv);
   return run_station_process(StationRole::follower, opt);
 }

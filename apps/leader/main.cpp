@@ -4,7 +4,8 @@
 //   phaselead-leader scenarios/<name>.toml [--lcm-url URL] [--duration S] [--rt POLICY]
 //                    [--priority P] [--cpu C] [--log-dir DIR] [--abort-after-stale S] ...
 // Exit codes: 0 ok, 1 usage, 2 aborted for safety, 3 session (no peer / hash mismatch), 4 RT,
-// 6 a log could not be written, 7 no data received, 8 stale beyond --max-stale-fraction,
+// 5 link lost (the peer's data stopped for longer than --link-timeout), 6 a log could not be
+// written, 7 no data received, 8 stale beyond --max-stale-fraction,
 // 9 security alarm (forged / unauthenticated / replayed / unbound messages were rejected).
 #include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
@@ -17,6 +18,9 @@ int main(int argc, char** argv) {
   opt.common.add_auth_to(app);
   app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]")
       ->check(finite_in(0, 900));
+  app.add_option("--link-timeout", opt.link_timeout_s,
+                 "stop when the peer's data stays away this many seconds (0: never): exit 5, or 7 if none ever came")
+      ->check(finite_in(0, 3600));
   app.add_option("--abort-after-stale", opt.abort_after_stale_s,
                  "abort (exit 2) after this many seconds without fresh follower input (0: never; the "
                  "leader stays in its zero-force safe state and resumes when the follower returns)")

@@ -1,6 +1,10 @@
 // phaselead-netshim: the variable-delay network between phaselead-leader and phaselead-follower.
 // See src/transport/netshim.hpp for the model. Usage:
 //   phaselead-netshim scenarios/<name>.toml [--lcm-url URL] [--log-dir DIR] [--exit-after-leader S]
+// Bridge mode (one endpoint per site, unicast UDP between them, e.g. across networks that do
+// not route multicast): --site leader|follower --bridge-listen A:P --bridge-peer B:Q. Each
+// endpoint forwards its site's raw data, session, time-transfer and link-status channels to the
+// peer and applies the delay model to the data arriving from the peer (src/transport/udp_bridge.hpp).
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -10,6 +14,7 @@
 #include "config/cli_checks.hpp"
 #include "config/app_common.hpp"
 #include "transport/netshim.hpp"
+#include "transport/udp_bridge.hpp"
 #include "station/station_process.hpp"
 
 using namespace phaselead;
@@ -29,8 +34,19 @@ int main(int argc, char** argv) {
   app.add_option("--exit-after-leader", exit_after,
                  "exit this many seconds after the leader reports done (0: run until SIGINT/SIGTERM)")
       ->check(finite_in(0, 3600));
+  std::string site, bridge_listen, bridge_peer;
+  app.add_option("--site", site, "bridge mode: which site this endpoint serves")
+      ->check(CLI::IsMember({"leader", "follower"}));
+  app.add_option("--bridge-listen", bridge_listen, "bridge mode: local IPv4 address:port to receive on");
+  app.add_option("--bridge-peer", bridge_peer, "bridge mode: the other endpoint's IPv4 address:port");
   CLI11_PARSE(app, argc, argv);
+  const bool bridge = !site.empty() || !bridge_listen.empty() || !bridge_peer.empty();
+  if (bridge && (site.empty() || bridge_listen.empty() || bridge_peer.empty())) {
+    std::cerr << "phaselead-netshim: bridge mode needs --site, --bridge-listen and --bridge-peer\n";
+    return kExitUsage;
+  }
   auto& stop = install_stop_signals();
+  opt.apply_test_hooks();
 
   toml::table scenario;
   NetShimParams params;
@@ -50,6 +66,8 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   params.idle_exit_s = exit_after;
+  params.clocks_synchronised = opt.clocks_synchronised();
+  params.remote_data = bridge;
   const std::int64_t hash = config_hash(scenario, duration);
   const std::string name = std::filesystem::path(opt.scenario).stem().string();  // information only
 
@@ -59,7 +77,18 @@ int main(int argc, char** argv) {
     cp.rt_priority = opt.rt == "off" ? 0 : std::max(1, opt.priority - 5);
     LcmComm comm(cp);
     NetShim shim(comm, params, hash, name);
+    std::unique_ptr<UdpBridge> link;
+    if (bridge) {
+      UdpBridgeParams bp{bridge_listen, bridge_peer, {}};
+      for (const char* ch : {"SESSION", "TIMESYNC", "LINK_STATUS"}) bp.forward.push_back(comm.channel(ch));
+      if (site == "leader") bp.forward.push_back(comm.channel("LEADER_STATE"));
+      else for (const char* ch : {"FOLLOWER_FORCE", "FOLLOWER_WEIGHTS"}) bp.forward.push_back(comm.channel(ch));
+      link = std::make_unique<UdpBridge>(comm, bp, [&shim, &link](const std::string& ch, const void* d, int n) {
+        if (!shim.on_remote_data(ch, d, n)) link->republish(ch, d, n);
+      });
+    }
     comm.start();
+    if (link) link->start();
     RealtimeReport rt;
     std::thread timing([&] {
       RealtimeParams rp = opt.realtime();
@@ -72,6 +101,7 @@ int main(int argc, char** argv) {
       shim.run(stop);
     });
     timing.join();
+    if (link) link->stop();
     comm.stop();
     if (!rt.ok) {
       std::cerr << "phaselead-netshim: " << rt.summary() << "\n";
@@ -85,6 +115,7 @@ int main(int argc, char** argv) {
     std::string alarms;
     const std::uint64_t n_alarms = security_alarms(comm, &alarms);
     j["security_alarms"] = n_alarms;
+    if (link) j["bridge"] = link->statistics(), j["bridge"]["site"] = site;
     const std::string path = (std::filesystem::path(opt.log_dir) / "netshim_stats.json").string();
     std::string err;
     if (!write_json(path, j, &err)) {

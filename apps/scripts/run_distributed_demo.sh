@@ -12,6 +12,9 @@
 #   --lcm-log FILE  record run 1 with lcm-logger (then: phaselead-report SCENARIO --lcm-log FILE)
 #   --spy           start lcm-spy on the channels (needs a display and build/.../phaselead_lcmtypes.jar)
 # On a terminal each run shows its progress and ETA on stderr; in a pipe it stays quiet.
+#   PHASELEAD_DEMO_CLOCKS=3 (root): three clocks, as on three computers -- the follower in a time
+#   namespace 1 h ahead with its clock 100 ppm fast, the netshim 2 h ahead and 100 ppm slow; the
+#   processes estimate the offsets to the leader's clock (src/transport/time_sync.hpp).
 #
 # As root it runs inside a private network namespace it creates (unshare -n; lo up with
 # multicast; ip route add 224.0.0.0/4 dev lo), so no LCM packet can leave the machine. Without
@@ -88,13 +91,21 @@ show_progress() {  # PID SECONDS LABEL: elapsed and ETA of a run, on a terminal 
   printf '\r\033[K' >&2
 }
 
+CLK_F=(); CLK_S=(); PPM_F=(); PPM_S=()
+if [ "${PHASELEAD_DEMO_CLOCKS:-1}" = 3 ]; then
+  [ "$(id -u)" = 0 ] || { echo "PHASELEAD_DEMO_CLOCKS=3 needs root (time namespaces)"; exit 1; }
+  echo "== three clocks: leader +0 h; follower +1 h, +100 ppm; netshim +2 h, -100 ppm"
+  CLK_F=(unshare --fork --time --monotonic 3600); PPM_F=(--test-clock-ppm 100)
+  CLK_S=(unshare --fork --time --monotonic 7200); PPM_S=(--test-clock-ppm -100)
+fi
+
 run_session() {  # DIR, then extra arguments for the three processes
   local dir=$1; shift
   mkdir -p "$dir"
   rm -f "$dir"/{leader,follower}.csv "$dir"/*_stats.json "$dir"/report.json
-  "$BUILD/apps/netshim/phaselead-netshim" "$SCEN" "$@" "${EXTRA[@]}" --log-dir "$dir" > "$dir/netshim.log" 2>&1 &
+  "${CLK_S[@]}" "$BUILD/apps/netshim/phaselead-netshim" "$SCEN" "$@" "${EXTRA[@]}" "${PPM_S[@]}" --log-dir "$dir" > "$dir/netshim.log" 2>&1 &
   local shim=$!
-  "$BUILD/apps/follower/phaselead-follower" "$SCEN" "$@" "${EXTRA[@]}" --log-dir "$dir" > "$dir/follower.log" 2>&1 &
+  "${CLK_F[@]}" "$BUILD/apps/follower/phaselead-follower" "$SCEN" "$@" "${EXTRA[@]}" "${PPM_F[@]}" --log-dir "$dir" > "$dir/follower.log" 2>&1 &
   local fol=$!
   "$BUILD/apps/leader/phaselead-leader" "$SCEN" "$@" "${EXTRA[@]}" --log-dir "$dir" > "$dir/leader.log" 2>&1 &
   local lea=$!

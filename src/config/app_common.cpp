@@ -11,6 +11,7 @@
 #include "config/cli_checks.hpp"
 #include "config/csv.hpp"
 #include "transport/session_key.hpp"
+#include "phaselead/rt/clock_rate_hook.hpp"
 #include "transport/session.hpp"
 
 namespace phaselead::tools {
@@ -31,6 +32,18 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--seed", seed, "master seed (overrides scenario.seed, as phaselead-sim --seed)")
       ->check(finite_in(0, 9007199254740992.0, true));
   app.add_flag("-q,--quiet", quiet, "less console output");
+  app.add_option("--clocks", clocks,
+                 "estimate: measure the offset to the leader's clock (time transfer on the session); "
+                 "synchronised: the hosts' clocks already agree (chrony/PTP), use them as they are")
+      ->check(CLI::IsMember({"estimate", "synchronised", "synchronized"}));
+  app.add_option("--test-clock-ppm", test_clock_ppm,
+                 "testing: this process's clock runs this many ppm fast (negative: slow), |ppm| <= 1000")
+      ->check(finite_in(-1000, 1000))
+      ->group("Testing");
+}
+
+void DistributedOptions::apply_test_hooks() const {
+  if (test_clock_ppm != 0.0) set_clock_rate_for_testing(1.0 + test_clock_ppm * 1e-6);
 }
 
 void DistributedOptions::add_auth_to(CLI::App& app) {

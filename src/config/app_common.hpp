@@ -33,12 +33,19 @@ struct DistributedOptions {
   bool quiet{false};
   std::string key_file;                 ///< --key (default $PHASELEAD_KEY_FILE): pre-shared session key
   bool insecure{false};                 ///< --insecure: no authentication (announced at every start)
+  /// --clocks: "estimate" (time transfer with the leader, transport/time_sync.hpp) or
+  /// "synchronised" (the hosts' clocks already agree, e.g. chrony / PTP: nothing estimated).
+  std::string clocks{"estimate"};
+  double test_clock_ppm{0};             ///< --test-clock-ppm: run this process's clock fast/slow (tests)
   void add_to(CLI::App& app);
   /// --key / --insecure (leader, follower, netshim: the processes on the links).
   void add_auth_to(CLI::App& app);
   /// The authenticator of --key, or null with --insecure (announced on stderr as `program`).
   /// Throws ToolError for neither or both, and for a key file that load_key_file refuses.
   std::shared_ptr<const MessageAuthenticator> authenticator(const std::string& program) const;
+  /// Applies the clock-rate test hook (--test-clock-ppm); call once at process start.
+  void apply_test_hooks() const;
+  bool clocks_synchronised() const { return clocks == "synchronised" || clocks == "synchronized"; }
   /// The scenario overrides these options imply, in phaselead-sim's `--set` syntax.
   std::vector<std::string> overrides() const;
   RealtimeParams realtime() const;      ///< throws CLI::ValidationError on a bad --rt
@@ -67,6 +74,7 @@ enum ExitCode : int {
   kExitSafetyAbort = 2,    ///< aborted for safety (stale beyond the abort limit, non-finite state)
   kExitSession = 3,        ///< peer never appeared / configuration hash mismatch
   kExitRealtime = 4,       ///< --rt require and a real-time step failed
+  kExitLinkLost = 5,       ///< the peer's data stopped for longer than --link-timeout (7 if it never came)
   kExitWrite = 6,          ///< a log or statistics file could not be written completely
   kExitNoData = 7,         ///< the run received no data message from its peer (e.g. no netshim)
   kExitStale = 8,          ///< input was stale for more than --max-stale-fraction of the ticks

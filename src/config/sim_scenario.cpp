@@ -120,7 +120,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
   static const std::set<std::string> sections{"scenario", "devices", "operator", "environment", "rbmflc",
                                               "compensator", "stabilizer", "follower", "leader", "delay",
-                                              "unilateral", "analysis", "paper"};
+                                              "clock", "unilateral", "analysis", "paper"};
   for (auto&& [k, v] : root)
     if (!sections.count(std::string(k.str())))
       throw ToolError(fmt::format("{}: unknown section [{}]", path, k.str()));
@@ -321,6 +321,19 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     u.delay = f2l;
   }
   {
+    // Delay-estimate study: the follower's (unilateral: the source's) clock is off by an
+    // imperfect offset estimate (phaselead/network/source_time_error.hpp).
+    Reader r(sub(root, "clock"), where("clock"), "clock");
+    double bias_ms = 0.0, noise_ms = 0.0, corr_s = 0.5;
+    r.num("offset_error_ms", bias_ms);
+    r.num("offset_noise_ms", noise_ms);
+    r.num("offset_noise_correlation_s", corr_s);
+    r.finish();
+    c.follower_clock_error.bias_s = 1e-3 * bias_ms;
+    c.follower_clock_error.noise_std_s = 1e-3 * noise_ms;
+    c.follower_clock_error.correlation_s = corr_s;
+  }
+  {
     Reader r(sub(root, "analysis"), where("analysis"), "analysis");
     r.boolean("paired_baseline", s.paired_baseline);
     r.boolean("oracle", s.oracle);
@@ -344,6 +357,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   c.follower_to_leader.seed = m * 7919 + 22;
   s.unilateral.signal.seed = m;
   s.unilateral.delay.seed = m * 7919 + 22;
+  c.follower_clock_error.seed = m * 7919 + 31;
+  s.unilateral.time_error = c.follower_clock_error;
 
   // Memory before anything is allocated: phaselead-sim keeps three doubles per tick for the
   // lag analysis (the stations check their own, larger, log rows before the handshake).
@@ -354,6 +369,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       s.unilateral.compensator.validate();
       s.unilateral.delay.validate();
       s.unilateral.signal.validate();
+      s.unilateral.time_error.validate();
     }
   } catch (const std::invalid_argument& e) {
     throw ToolError(fmt::format("{}: {}", path, e.what()));

@@ -22,6 +22,9 @@
 //   [follower]     kp, kd, c5, expected_delay_ms, stale_timeout_ms
 //   [leader]       expected_delay_ms, stale_timeout_ms, ramp_ms
 //   [delay.leader_to_follower], [delay.follower_to_leader], or [delay.both]: config/delay_config.hpp
+//   [clock]        offset_error_ms, offset_noise_ms, offset_noise_correlation_s: the follower's
+//                  (unilateral: the source's) clock is behind by this clock-offset error, so
+//                  delays read that much too long (delay-estimate study; default 0)
 //   [unilateral]   signal_noise_std (m), target_min, target_max (the signal is a reaching motion)
 //   [analysis]     paired_baseline = true: also run the same seed with the compensator never
 //                  switched on and compare the same window (less noisy than before/after);
@@ -53,6 +56,7 @@ struct UnilateralConfig {
   DelayParams delay{};
   ReachingParams signal{0.0, 0.20, 0.30, 0.25, 1.5, 0.8, 1};
   double noise_std = 0.0;  ///< [m] additive measurement noise on the signal
+  SourceTimeErrorParams time_error{};  ///< the source's clock error ([clock])
 };
 
 struct Scenario {

@@ -266,6 +266,7 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
   };
   SimulatedChannel<Msg> ch(u.delay, 4096);
   OnePortCompensator<double, Eigen::Dynamic, 1> comp(u.compensator);
+  SourceTimeError time_error(u.time_error);
   ReachingTrajectory traj(u.signal);
   std::mt19937_64 rng(u.signal.seed * 7919 + 5);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -289,7 +290,8 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
     ch.deliver(t + 1e-9, [&](const Msg& m, double) {
       Eigen::Matrix<double, 1, 1> v;
       v[0] = m.y;
-      comp.receive(v, from_utime(m.utime), m.seq, t);
+      const double ts = from_utime(m.utime);
+      comp.receive(v, u.time_error.active() ? ts - time_error.at(ts) : ts, m.seq, t);
       latest = m.y;
       latest_ts = from_utime(m.utime);
     });

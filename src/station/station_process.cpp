@@ -12,7 +12,9 @@
 #include "phaselead/rt/periodic_loop.hpp"
 #include "transport/session.hpp"
 #include "transport/station_log_messages.hpp"
-#include "config/atomic_write.hpp"
+#include "transport/time_sync.hpp"
+#include "station/link_health.hpp"
+#include "station/station_logs.hpp"
 #include "station/station_runtime.hpp"
 
 namespace phaselead::tools {
@@ -22,54 +24,24 @@ namespace {
 constexpr int kDof = 1;  // the paper's 1-DOF reaching axis (the stations also build for 3)
 
 
-void write_leader_csv(const std::string& path, const std::vector<LeaderLogRow>& rows, std::int64_t n) {
-  write_file_atomically(path, [&](std::FILE* f) {
-  std::fputs("tick,t,intention,xl,vl,vl_meas,f_operator,f_received,f_compensated,f_applied,alpha,energy,"
-             "energy_after,delay_f2l,stale_gain,compensator_on,saturated,stale_leader,wake_latency_us\n", f);
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto& r = rows[static_cast<std::size_t>(i)];
-    // 17 significant digits: the values round-trip exactly, so phaselead-report can tell
-  // bit-identical ticks from merely close ones.
-  fmt::print(f, "{},{:.3f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g},{:.6g},{},{},{},{:.3f}\n",
-               r.tick, r.t, r.intention, r.xl, r.vl, r.vl_meas, r.f_operator, r.f_received, r.f_compensated,
-               r.f_applied, r.alpha, r.energy, r.energy_after, std::isfinite(r.delay_f2l) ? r.delay_f2l : -1.0, r.stale_gain, int(r.compensator_on),
-               int(r.saturated), int(r.stale), r.wake_latency_ns / 1000.0);
-  }
-  });
-}
-
-void write_follower_csv(const std::string& path, const std::vector<FollowerLogRow>& rows, std::int64_t n) {
-  write_file_atomically(path, [&](std::FILE* f) {
-  std::fputs("tick,t,xf,vf,f_env,f_env_meas,target,delay_l2f,stale_follower,wake_latency_us\n", f);
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto& r = rows[static_cast<std::size_t>(i)];
-    fmt::print(f, "{},{:.3f},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.6g},{},{:.3f}\n", r.tick, r.t, r.xf, r.vf, r.f_env,
-               r.f_env_meas, r.target, std::isfinite(r.delay_l2f) ? r.delay_l2f : -1.0, int(r.stale), r.wake_latency_ns / 1000.0);
-  }
-  });
-}
-
-/// Stale episodes of the leader from its log: when the input went stale, when the reflected
-/// force reached zero (safe state), when fresh input returned.
-nlohmann::json stale_episodes(const std::vector<LeaderLogRow>& rows, std::int64_t n) {
-  nlohmann::json eps = nlohmann::json::array();
-  bool in = false;
-  nlohmann::json cur;
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto& r = rows[static_cast<std::size_t>(i)];
-    if (r.stale && !in) {
-      in = true;
-      cur = {{"stale_at_s", r.t}, {"zero_force_at_s", nullptr}, {"fresh_again_at_s", nullptr}};
+/// Follower: waits until the offset to the leader's clock is known (the leader: at once).
+/// Returns why not within `timeout_s` (or a configuration mismatch), empty when ready.
+std::string wait_for_clock(const TimeSync& sync, const Session& session, double timeout_s) {
+  const std::int64_t deadline = now_utime() + static_cast<std::int64_t>(timeout_s * 1e6);
+  while (!sync.ready()) {
+    if (auto mm = session.mismatch(); !mm.empty()) return mm;
+    if (now_utime() >= deadline) {
+      const auto st = sync.status();
+      return st.responses == 0
+                 ? fmt::format("no leader answered the clock transfer within {:.1f} s ({} requests sent): the leader "
+                               "never joined (or runs another scenario)", timeout_s, st.requests)
+                 : fmt::format("the clock offset to the leader did not converge within {:.1f} s ({} of {} responses "
+                               "accepted, round trip {:.1f} ms)", timeout_s, st.filter.accepted, st.responses,
+                               st.last_rtt_ns / 1e6);
     }
-    if (in && r.stale_gain <= 0.0 && cur["zero_force_at_s"].is_null()) cur["zero_force_at_s"] = r.t;
-    if (in && !r.stale) {
-      cur["fresh_again_at_s"] = r.t;
-      eps.push_back(cur);
-      in = false;
-    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  if (in) eps.push_back(cur);
-  return eps;
+  return {};
 }
 
 }  // namespace
@@ -92,6 +64,7 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   const bool leader = role == StationRole::leader;
   const char* name = leader ? "leader" : "follower";
   auto& stop = install_stop_signals();
+  opt.common.apply_test_hooks();
   auto say = [&](const std::string& s) {
     if (!opt.common.quiet) fmt::print(stderr, "phaselead-{}: {}\n", name, s);
   };
@@ -125,6 +98,12 @@ int run_station_process(StationRole role, const StationOptions& opt) {
     return kExitUsage;
   }
   Session session(*comm, leader ? Session::Msg::ROLE_LEADER : Session::Msg::ROLE_FOLLOWER, hash, period_ns / 1000, scen);
+  // The leader's clock is the session's time base; the follower maps its clock onto it.
+  TimeSyncParams tsp;
+  tsp.clocks_synchronised = opt.common.clocks_synchronised();
+  TimeSync sync(*comm, leader, session.instance_id(), hash, tsp);
+  // The leader's clock is the reference (and synchronised clocks need no map): no map, then.
+  if (!leader && !tsp.clocks_synchronised) comm->set_clock(&sync.clock());
   const ValidationParams vp = validation_for(cfg, hash);
 
   std::unique_ptr<LeaderRuntime<kDof>> lrt;
@@ -141,9 +120,23 @@ int run_station_process(StationRole role, const StationOptions& opt) {
     fmt::print(stderr, "phaselead-{}: {}\n", name, e.what());
     return kExitUsage;
   }
+  std::vector<const ChannelCounters*> peer_data;
+  // The peer's data: the channels the netshim releases (SESSION and TIMESYNC are counted too,
+  // but they say nothing about whether the data gets through).
+  for (const auto& [ch, c] : comm->channel_counters())
+    if (ch.size() > 8 && ch.compare(ch.size() - 8, 8, "_DELAYED") == 0) peer_data.push_back(c);
+  LinkHealthParams lhp;
+  lhp.dt = cfg.dt;
+  lhp.nominal_delay_s = leader ? cfg.leader_station.expected_delay_s : cfg.follower_station.expected_delay_s;
+  lhp.stale_after_s = std::max(0.15, leader ? cfg.leader_station.stale_timeout_s : cfg.follower_station.stale_timeout_s);
+  lhp.lost_timeout_s = opt.link_timeout_s;
+  lhp.role = leader ? Session::Msg::ROLE_LEADER : Session::Msg::ROLE_FOLLOWER;
+  lhp.config_hash = hash;
+  lhp.instance_id = session.instance_id();
+  LinkHealth health(*comm, sync, std::move(peer_data), lhp);
   // Follower: when the leader ends the session (done, interrupted or aborted), stop too rather
   // than holding position until our own duration runs out.
-  std::atomic<bool> running{false}, stopped_by_leader{false};
+  std::atomic<bool> running{false}, stopped_by_leader{false}, leader_aborted{false};
   std::atomic<std::int64_t> leader_instance{0};
   if (!leader) {
     comm->add_periodic(50'000, [&] {
@@ -152,6 +145,7 @@ int run_station_process(StationRole role, const StationOptions& opt) {
       if (p.heard && p.instance_id == leader_instance.load() &&
           (p.state == Session::Msg::STATE_DONE || p.state == Session::Msg::STATE_ABORTED)) {
         stopped_by_leader = true;
+        leader_aborted = p.state == Session::Msg::STATE_ABORTED;
         stop = true;
       }
     });
@@ -159,7 +153,20 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   comm->start();
   say(fmt::format("scenario '{}' ({:.1f} s, hash {:016x}), LCM {}, waiting for the {}...", scen, cfg.duration_s, hash,
                   opt.common.lcm_url, leader ? "follower" : "leader"));
-  const auto start = session.wait_for_start(opt.common.wait_timeout_s, opt.start_delay_s);
+  const std::int64_t wait_start_us = now_utime();
+  if (const std::string why = wait_for_clock(sync, session, opt.common.wait_timeout_s); !why.empty()) {
+    fmt::print(stderr, "phaselead-{}: {}\n", name, why);
+    session.set_state(Session::Msg::STATE_ABORTED);
+    comm->stop();
+    return kExitSession;
+  }
+  const double waited_s = (now_utime() - wait_start_us) * 1e-6;
+  if (!leader && !sync.status().synchronised_by_config) {
+    const auto st = sync.status();
+    say(fmt::format("clock offset to the leader {:+.6f} s (+-{:.0f} us, round trip {:.0f} us)", st.offset_ns * 1e-9,
+                    st.uncertainty_ns / 1e3, st.min_rtt_ns / 1e3));
+  }
+  const auto start = session.wait_for_start(std::max(0.1, opt.common.wait_timeout_s - waited_s), opt.start_delay_s);
   if (!start.ok) {
     fmt::print(stderr, "phaselead-{}: {}\n", name, start.message);
     session.set_state(Session::Msg::STATE_ABORTED);
@@ -173,9 +180,11 @@ int run_station_process(StationRole role, const StationOptions& opt) {
 
   // First tick: 0 for a fresh session; a (re)joining process starts at the next tick boundary
   // that is at least 20 ms away (time to get the RT thread going).
+  // Epoch and deadlines are on the session's (leader's) clock, slept on ours through the map.
+  const ReferenceClock session_clock{&sync.clock()};
   const std::int64_t epoch_ns = start.epoch_utime * 1000;
   std::int64_t n0 = 0;
-  const std::int64_t now_ns = monotonic_ns();
+  const std::int64_t now_ns = session_clock.now_ns();
   if (now_ns + 20'000'000 > epoch_ns) n0 = (now_ns + 20'000'000 - epoch_ns + period_ns - 1) / period_ns;
   const std::int64_t steps = leader ? lrt->steps() : frt->steps();
   if (n0 >= steps) {
@@ -191,7 +200,8 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   auto stats = std::make_unique<LoopStatistics>(period_ns);
   RealtimeReport rt_report;
   std::atomic<bool> rt_failed{false}, aborted{false};
-  std::atomic<int> abort_reason{0};  // 1 non-finite, 2 stale
+  std::atomic<int> abort_reason{0};  // 1 non-finite, 2 stale, 3 link lost
+  health.start(start.epoch_utime + n0 * (period_ns / 1000));
   std::uint64_t caught_up = 0;
   const std::int64_t abort_stale_ticks =
       opt.abort_after_stale_s > 0 ? std::llround(opt.abort_after_stale_s / cfg.dt) : 0;
@@ -219,6 +229,7 @@ int run_station_process(StationRole role, const StationOptions& opt) {
           if (n >= steps) return;
           if (leader) {
             lrt->tick(n, ti.wake_ns - ti.deadline_ns);
+            health.set_delay_estimate(lrt->delay_estimate().estimate());
             stale_run = lrt->station().last().stale ? stale_run + 1 : 0;
             if (abort_stale_ticks > 0 && stale_run >= abort_stale_ticks) {
               abort_reason = 2;
@@ -228,12 +239,19 @@ int run_station_process(StationRole role, const StationOptions& opt) {
             if (lrt->non_finite()) { abort_reason = 1; aborted = true; stop = true; }
           } else {
             frt->tick(n, ti.wake_ns - ti.deadline_ns);
+            health.set_delay_estimate(frt->delay_estimate().estimate());
             if (frt->non_finite()) { abort_reason = 1; aborted = true; stop = true; }
           }
+          if (health.lost() && !stopped_by_leader.load(std::memory_order_relaxed)) {
+            abort_reason = 3;
+            aborted = true;
+            stop = true;
+          }
         },
-        stop, *stats);
+        stop, *stats, session_clock);
   });
   rt.join();
+  health.finish();
   const bool interrupted = stop.load() && !aborted.load() && !stopped_by_leader.load();
   session.set_state(aborted ? Session::Msg::STATE_ABORTED : Session::Msg::STATE_DONE);
   std::this_thread::sleep_for(std::chrono::duration<double>(opt.linger_s));
@@ -259,10 +277,33 @@ int run_station_process(StationRole role, const StationOptions& opt) {
   j["loop"]["caught_up_ticks"] = caught_up;
   j["realtime"] = to_json(rt_report);
   j["realtime"]["comm_thread"] = comm->realtime_message();
+  j["clock"] = to_json(sync.status());
   j["interrupted"] = interrupted;
   j["stopped_by_leader"] = stopped_by_leader.load();
+  j["leader_aborted"] = leader_aborted.load();
   j["aborted"] = aborted.load();
-  j["abort_reason"] = abort_reason == 1 ? "non-finite state" : abort_reason == 2 ? "stale input beyond --abort-after-stale" : "";
+  j["abort_reason"] = abort_reason == 1   ? "non-finite state"
+                      : abort_reason == 2 ? "stale input beyond --abort-after-stale"
+                      : abort_reason == 3 ? health.lost_reason()
+                      : leader_aborted    ? "the leader aborted the session"
+                                          : "";
+  j["link"] = health.to_json();
+  {
+    // The peer's one-way delay: per-message (comm-thread receive − source time on the session
+    // clock), filtered; its uncertainty = measurement spread + the clock offset's RTT/2 bound.
+    const DelayEstimator& de = leader ? lrt->delay_estimate() : frt->delay_estimate();
+    const double clock_unc_s = sync.status().uncertainty_ns * 1e-9;
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    j["delay_estimate"] = {{"direction", leader ? "follower_to_leader" : "leader_to_follower"},
+                           {"filtered_ms", num(de.estimate() * 1e3)},
+                           {"spread_ms", num(de.spread_s() * 1e3)},
+                           {"uncertainty_ms", num((de.spread_s() + clock_unc_s) * 1e3)},
+                           {"samples", de.samples()}};
+    if (leader && lrt->station().one_port())
+      j["delay_estimate"]["one_port_filtered_ms"] = num(lrt->station().one_port()->delay_estimator().estimate() * 1e3),
+      j["delay_estimate"]["one_port_mode"] = cfg.leader_station.compensator.delay == DelayEstimate::kMeasured ? "measured"
+                                              : cfg.leader_station.compensator.delay == DelayEstimate::kFiltered ? "filtered" : "configured";
+  }
   const auto dir = std::filesystem::path(opt.common.log_dir);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -325,6 +366,25 @@ int run_station_process(StationRole role, const StationOptions& opt) {
                   "deadline misses {} (caught up {}), logs in {}",
                   s.cycles, s.latency_min_ns / 1e3, s.latency_avg_ns / 1e3, s.latency_p99_ns / 1e3,
                   s.latency_p999_ns / 1e3, s.latency_max_ns / 1e3, s.deadline_misses, caught_up, dir.string()));
+  // Link supervision stopped the run: 7 when not a single data message ever arrived (the link
+  // never worked, as without a netshim), 5 when it worked and then stayed silent too long.
+  if (abort_reason == 3) {
+    fmt::print(stderr, "phaselead-{}: STOPPED: {}\n", name, health.lost_reason());
+    return no_data ? kExitNoData : kExitLinkLost;
+  }
+  if (leader_aborted) {
+    // The leader ended the session for a reason of its own (safety, link lost): not a clean run
+    // here either. Without a single message from it the link never worked (exit 7).
+    // Its data silent beyond our stale limit: the link went down under both (exit 5), the
+    // leader just noticed first.
+    const double silent = health.silent_s();
+    const bool link_down = !no_data && silent > lhp.stale_after_s;
+    fmt::print(stderr, "phaselead-follower: STOPPED: the leader aborted the session{}\n",
+               no_data     ? " and no data from it ever arrived (link lost)"
+               : link_down ? fmt::format("; its data had stopped {:.1f} s before (link lost)", silent)
+                           : std::string(" (its log says why)"));
+    return no_data ? kExitNoData : link_down ? kExitLinkLost : kExitSafetyAbort;
+  }
   if (aborted) {
     fmt::print(stderr, "phaselead-{}: ABORTED for safety: {}\n", name, j["abort_reason"].get<std::string>());
     return kExitSafetyAbort;

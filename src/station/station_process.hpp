@@ -16,6 +16,7 @@ struct StationOptions {
   DistributedOptions common;
   double phase_offset_us{300};    ///< loop runs this long after each tick boundary (see below)
   double abort_after_stale_s{0};  ///< leader: abort (exit 2) after this long stale; 0 = never
+  double link_timeout_s{5.0};     ///< stop (exit 5; 7 if no data ever came) when the peer's data stays away this long; 0 = never
   double start_delay_s{0.5};      ///< leader: epoch = handshake + this
   double linger_s{0.3};           ///< keep heartbeating this long after the run (peers see DONE)
   double max_stale_fraction{0.5}; ///< exit kExitStale when stale for more than this share of ticks

@@ -11,10 +11,12 @@
 // Station times are session seconds t = n·dt; on the wire utime = epoch + t (µs, shared clock).
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
 #include "phaselead/sim/bilateral_sim.hpp"
+#include "phaselead/network/delay_estimator.hpp"
 #include "phaselead/rt/spsc_queue.hpp"
 #include "transport/lcm_comm.hpp"
 #include "transport/wire_messages.hpp"
@@ -27,6 +29,10 @@ struct LeaderLogRow {
   double t = 0, intention = 0, xl = 0, vl = 0, vl_meas = 0, f_operator = 0, f_received = 0,
          f_compensated = 0, f_applied = 0, alpha = 0, energy = 0, energy_after = 0, delay_f2l = 0,
          stale_gain = 1;
+  /// [s] newest follower message: receive time on the comm thread − source time (session clock,
+  /// µs resolution, NaN before any) and its filtered value (network/delay_estimator.hpp); and
+  /// the one-port's own filtered delay D̂ (tick arrival − source time; NaN in other modes).
+  double delay_f2l_meas = 0, delay_f2l_meas_filtered = 0, delay_f2l_est = 0;
   bool compensator_on = false, saturated = false, stale = false;
   std::int64_t wake_latency_ns = 0;
 };
@@ -35,6 +41,7 @@ struct LeaderLogRow {
 struct FollowerLogRow {
   std::int64_t tick = 0;
   double t = 0, xf = 0, vf = 0, f_env = 0, f_env_meas = 0, target = 0, delay_l2f = 0;
+  double delay_l2f_meas = 0, delay_l2f_meas_filtered = 0;  ///< [s] as LeaderLogRow's delay_f2l_meas*
   bool stale = false;
   std::int64_t wake_latency_ns = 0;
 };
@@ -128,6 +135,10 @@ class LeaderRuntime {
       row.energy = k.pc.energy;
       row.energy_after = k.pc.energy_after;
       row.delay_f2l = k.delay_s;
+      row.delay_f2l_meas = last_measured_delay_s_;
+      row.delay_f2l_meas_filtered = delay_est_.estimate();
+      row.delay_f2l_est = station_.one_port() ? station_.one_port()->delay_estimator().estimate()
+                                              : std::numeric_limits<double>::quiet_NaN();
       row.stale_gain = k.stale_gain;
       row.compensator_on = k.compensator_on;
       row.saturated = k.pc.saturated;
@@ -146,6 +157,8 @@ class LeaderRuntime {
   const std::vector<LeaderLogRow>& log() const noexcept { return log_; }
   std::int64_t logged() const noexcept { return logged_; }
   std::uint64_t send_overflows() const noexcept { return send_overflows_; }
+  /// Filtered per-message delay of the peer's data (session clock) [s].
+  const DelayEstimator& delay_estimate() const noexcept { return delay_est_; }
   const BilateralSimConfig& config() const noexcept { return c_; }
   bool two_port() const noexcept { return c_.leader_station.mode == CompensatorMode::two_port; }
 
@@ -154,6 +167,7 @@ class LeaderRuntime {
   static double row_check(const K& k) noexcept { return k.feedback.sum() + k.command.sum(); }
 
   void deliver_force(const WireFollowerForce& w, double t) noexcept {
+    measure_delay(w.h);
     FollowerForce& m = force_msg_;
     m.utime = w.h.utime - epoch_;
     m.seq = w.h.tick;
@@ -162,9 +176,14 @@ class LeaderRuntime {
       m.force[i] = w.force[i];
       m.position[i] = w.position[i];
     }
-    station_.on_follower_force(m, t);
+    // The one-port's filtered D̂ (compensator.delay_estimate = "filtered") learns from arrival −
+    // source time: here the arrival is the comm thread's receive time on the session clock (µs),
+    // not the tick that delivers the sample (the 1 ms grid, late by up to a tick under load).
+    const bool filtered = c_.leader_station.compensator.delay == DelayEstimate::kFiltered;
+    station_.on_follower_force(m, filtered ? static_cast<double>(w.h.receive_utime - epoch_) * 1e-6 : t);
   }
   void deliver_weights(const WireFollowerWeights& w, double t) noexcept {
+    measure_delay(w.h);
     FollowerWeights& m = *weights_msg_;
     m.utime = w.h.utime - epoch_;
     m.seq = w.h.tick;
@@ -177,6 +196,14 @@ class LeaderRuntime {
     for (int i = 0; i < Dof; ++i) m.force[i] = w.force[i];
     station_.on_follower_weights(m, t);
   }
+
+  // Per-message delay on the session clock (receive time − source time), filtered.
+  void measure_delay(const WireHeader& h) noexcept {
+    last_measured_delay_s_ = static_cast<double>(h.receive_utime - h.utime) * 1e-6;
+    delay_est_.add(last_measured_delay_s_, static_cast<double>(h.utime - epoch_) * 1e-6);
+  }
+  double last_measured_delay_s_ = std::numeric_limits<double>::quiet_NaN();
+  DelayEstimator delay_est_{};
 
   BilateralSimConfig c_;
   V axis_;
@@ -241,6 +268,7 @@ class FollowerRuntime {
     started_ = true;
     const auto& r = device_.read();
     while (in_->try_pop(state_in_)) {
+      measure_delay(state_in_.h);
       LeaderState& m = state_msg_;
       m.utime = state_in_.h.utime - epoch_;
       m.seq = state_in_.h.tick;
@@ -285,6 +313,8 @@ class FollowerRuntime {
       row.f_env_meas = axis_.dot(k.env_force);
       row.target = axis_.dot(k.target_position);
       row.delay_l2f = k.delay_s;
+      row.delay_l2f_meas = last_measured_delay_s_;
+      row.delay_l2f_meas_filtered = delay_est_.estimate();
       row.stale = k.stale;
       row.wake_latency_ns = wake_latency_ns;
       logged_ = idx + 1;
@@ -300,6 +330,8 @@ class FollowerRuntime {
   const std::vector<FollowerLogRow>& log() const noexcept { return log_; }
   std::int64_t logged() const noexcept { return logged_; }
   std::uint64_t send_overflows() const noexcept { return send_overflows_; }
+  /// Filtered per-message delay of the peer's data (session clock) [s].
+  const DelayEstimator& delay_estimate() const noexcept { return delay_est_; }
   const BilateralSimConfig& config() const noexcept { return c_; }
 
  private:
@@ -310,6 +342,14 @@ class FollowerRuntime {
     h.instance_id = instance_;
     h.num_dof = dof;
   }
+
+  // Per-message delay on the session clock (receive time − source time), filtered.
+  void measure_delay(const WireHeader& h) noexcept {
+    last_measured_delay_s_ = static_cast<double>(h.receive_utime - h.utime) * 1e-6;
+    delay_est_.add(last_measured_delay_s_, static_cast<double>(h.utime - epoch_) * 1e-6);
+  }
+  double last_measured_delay_s_ = std::numeric_limits<double>::quiet_NaN();
+  DelayEstimator delay_est_{};
 
   BilateralSimConfig c_;
   V axis_;

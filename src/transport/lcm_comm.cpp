@@ -1,5 +1,6 @@
 #include "transport/lcm_comm.hpp"
 
+#include "phaselead/rt/periodic_loop.hpp"
 #include "phaselead/rt/realtime_policy.hpp"
 
 #include <poll.h>
@@ -15,11 +16,7 @@
 
 namespace phaselead::tools {
 
-std::int64_t now_utime() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
-}
+std::int64_t now_utime() noexcept { return monotonic_ns() / 1000; }
 
 LcmComm::LcmComm(Params params) : params_(std::move(params)), lcm_(params_.url) {
   if (!lcm_.good())

@@ -23,13 +23,15 @@
 #include <utility>
 #include <vector>
 
+#include "phaselead/network/clock_map.hpp"
 #include "phaselead/rt/spsc_queue.hpp"
 #include "transport/message_auth.hpp"
 #include "transport/message_validation.hpp"
 
 namespace phaselead::tools {
 
-/// Shared-time-base clock in µs (CLOCK_MONOTONIC, as the 1 kHz loop's deadlines).
+/// This host's clock in µs (CLOCK_MONOTONIC via phaselead::monotonic_ns(), so the clock-rate
+/// test hook applies). The session's time base is the leader's clock: see set_clock().
 std::int64_t now_utime() noexcept;
 
 /// Default LCM URL: multicast on this host only (ttl=0).
@@ -72,7 +74,7 @@ class LcmComm {
     auto scratch = std::make_shared<Wire>();
     const std::string* name = &in->channel;
     in->handle = [this, vp, &q, c, st, scratch, name](const void* data, int size) {
-      const std::int64_t now = now_utime();
+      const std::int64_t now = session_utime();
       c->received.fetch_add(1, std::memory_order_relaxed);
       Reject r = authenticate(data, size);
       if (r == Reject::accepted) r = decode_validate(data, size, now, vp, *st, *scratch);
@@ -85,6 +87,18 @@ class LcmComm {
       count(*c, *name, r);
     };
     return add_inbound(channel, std::move(in));
+  }
+
+  /// Receive times (and the validation's "from the future" test) on the session's reference
+  /// clock through `map` (local → reference); null = this host's clock. Call before start().
+  void set_clock(const ClockMap* map) noexcept { clock_ = map; }
+  /// True when session_utime() is the session's time: no map set (this host's clock is the
+  /// reference, or the clocks are synchronised by configuration), or the map was estimated.
+  bool clock_ready() const noexcept { return !clock_ || clock_->valid(); }
+  /// Now on the session's time base [µs].
+  std::int64_t session_utime() const noexcept {
+    const std::int64_t local = now_utime();
+    return clock_ ? clock_->to_reference(local * 1000) / 1000 : local;
   }
 
   /// Inbound channel with a user callback on the comm thread (session, netshim): the tag is
@@ -182,6 +196,7 @@ class LcmComm {
   void run();
 
   Params params_;
+  const ClockMap* clock_{nullptr};
   lcm::LCM lcm_;
   int event_fd_{-1};
   int rx_fd_{-1};

@@ -25,6 +25,7 @@ const char* to_string(Reject r) noexcept {
     case Reject::replayed: return "replayed";
     case Reject::unbound_instance: return "unbound_instance";
     case Reject::outside_window: return "outside_window";
+    case Reject::before_clock_sync: return "before_clock_sync";
     case Reject::kCount: break;
   }
   return "?";

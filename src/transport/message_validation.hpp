@@ -35,6 +35,8 @@ enum class Reject : int {
   replayed,          ///< authentic, but its (instance, seq) was already seen (replay window)
   unbound_instance,  ///< authentic data from a sender instance the session is not bound to
   outside_window,    ///< authentic SESSION message whose time is too far from now (old capture)
+  // Clocks (transport/time_sync.hpp): not an alarm.
+  before_clock_sync, ///< SESSION / data heard before this process knows the leader's clock (time_sync)
   kCount
 };
 const char* to_string(Reject r) noexcept;

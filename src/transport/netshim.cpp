@@ -23,6 +23,10 @@ NetShim::NetShim(LcmComm& comm, NetShimParams params, std::int64_t config_hash, 
   }
   session_ = std::make_unique<Session>(comm_, Session::Msg::ROLE_NETSHIM, config_hash, 1000, std::move(scenario));
   session_->set_state(Session::Msg::STATE_RUNNING);
+  TimeSyncParams tsp;
+  tsp.clocks_synchronised = params_.clocks_synchronised;
+  sync_ = std::make_unique<TimeSync>(comm_, false, session_->instance_id(), config_hash, tsp);
+  if (!params_.clocks_synchronised) comm_.set_clock(&sync_->clock());
   const char* names[3] = {"LEADER_STATE", "FOLLOWER_FORCE", "FOLLOWER_WEIGHTS"};
   const std::int8_t sender[3] = {Session::Msg::ROLE_LEADER, Session::Msg::ROLE_FOLLOWER, Session::Msg::ROLE_FOLLOWER};
   for (int i = 0; i < 3; ++i) {
@@ -32,7 +36,8 @@ NetShim::NetShim(LcmComm& comm, NetShimParams params, std::int64_t config_hash, 
     if (comm_.authenticated()) seq_[i].secure(&session_->bound_instance(sender[i]));
     channels_in_[i] = comm_.channel(names[i]);
     channels_out_[i] = comm_.channel(std::string(names[i]) + "_DELAYED");
-    comm_.subscribe_checked(channels_in_[i], [this, i](const void* d, int n) { return on_data(i, d, n); });
+    if (!params_.remote_data)
+      comm_.subscribe_checked(channels_in_[i], [this, i](const void* d, int n) { return on_data(i, d, n); });
   }
   reset_models(0);
   event_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -64,13 +69,29 @@ Reject NetShim::validate(int channel, const void* data, int size, std::int64_t n
   return Reject::accepted;
 }
 
-// Comm thread.
+bool NetShim::on_remote_data(const std::string& channel, const void* data, int size) {
+  for (int i = 0; i < 3; ++i)
+    if (channel == channels_in_[i]) {
+      // The bridge carries the stations' signed bytes unchanged: the same tag check as locally.
+      if (comm_.authenticate(data, size) == Reject::accepted) on_data(i, data, size);
+      else dirs_[direction_of_[i]].rejected.fetch_add(1, std::memory_order_relaxed);
+      return true;
+    }
+  return false;
+}
+
+// Comm thread (bridge mode: the bridge's receive thread).
 Reject NetShim::on_data(int channel, const void* data, int size) {
   const int d = direction_of_[channel];
   Direction& dir = dirs_[d];
   dir.received.fetch_add(1, std::memory_order_relaxed);
+  // Times on the wire are the leader's: nothing can be checked or scheduled before we know it.
+  if (!sync_->ready()) {
+    dir.before_clock_sync.fetch_add(1, std::memory_order_relaxed);
+    return Reject::before_clock_sync;
+  }
   std::int64_t utime = 0;
-  if (const Reject r = validate(channel, data, size, now_utime(), utime); r != Reject::accepted) {
+  if (const Reject r = validate(channel, data, size, comm_.session_utime(), utime); r != Reject::accepted) {
     dir.rejected.fetch_add(1, std::memory_order_relaxed);
     return r;
   }
@@ -132,7 +153,8 @@ void NetShim::run(const std::atomic<bool>& stop) {
     }
     // 2. Publish what is due (the earlier of the two directions first).
     const std::int64_t epoch = epoch_.load();
-    const std::int64_t now_ns = monotonic_ns();
+    const ClockMap& clock = sync_->clock();  // releases on the session (leader) clock
+    const std::int64_t now_ns = clock.to_reference(monotonic_ns());
     std::int64_t wait_ns = kMaxSleepNs;
     int next = -1;
     for (int d = 0; d < 2; ++d)
@@ -142,7 +164,7 @@ void NetShim::run(const std::atomic<bool>& stop) {
       if (now_ns >= due_ns) {
         const Raw& m = *staged[next];
         comm_.publish_raw(channels_out_[m.channel], m.data, static_cast<unsigned>(m.size));
-        lateness_.record(monotonic_ns() - due_ns);
+        lateness_.record(clock.to_reference(monotonic_ns()) - due_ns);
         dirs_[next].forwarded.fetch_add(1, std::memory_order_relaxed);
         has_staged[next] = false;
         continue;
@@ -178,6 +200,7 @@ nlohmann::json NetShim::statistics() const {
     j[names[d]] = {{"received", x.received.load()},   {"forwarded", x.forwarded.load()},
                    {"lost_by_model", x.lost.load()},  {"overflow", x.overflow.load()},
                    {"rejected", x.rejected.load()}, {"before_session", x.before_session.load()},
+                   {"before_clock_sync", x.before_clock_sync.load()},
                    {"fifo_compatible", models_[d]->fifo_compatible()}};
   }
   auto us = [](double ns) { return ns / 1000.0; };
@@ -189,6 +212,7 @@ nlohmann::json NetShim::statistics() const {
                       {"p99_9", us(lateness_.quantile_ns(0.999))},
                       {"max", us(lateness_.max_ns())}};
   j["reorders_handled"] = reorders_;
+  j["clock"] = to_json(sync_->status());
   j["in_flight_at_exit"] = line_[0]->size() + line_[1]->size();
   j["capacity_per_direction"] = params_.capacity;
   return j;

@@ -19,6 +19,10 @@
 // packet can neither block a FIFO direction nor re-time the shim. Rejected messages are counted
 // by reason (channel counters) and never forwarded. The timing thread never sleeps more than
 // 20 ms, so SIGINT/SIGTERM are always honoured promptly.
+// Times: utime and the epoch are on the leader's clock (the session's time base); the shim
+// validates and releases on that clock too, mapped onto its own (transport/time_sync.hpp), so it
+// may run on a third host with a third clock; data heard before that mapping exists is counted
+// (before_clock_sync) and dropped.
 //
 // Release grid: the receivers read their queues once per 1 kHz tick, so releasing a message at
 // its exact arrival or at the next tick boundary is indistinguishable to them — except that the
@@ -41,6 +45,7 @@
 #include "phaselead/rt/spsc_queue.hpp"
 #include "transport/lcm_comm.hpp"
 #include "transport/session.hpp"
+#include "transport/time_sync.hpp"
 
 namespace phaselead::tools {
 
@@ -57,6 +62,13 @@ struct NetShimParams {
   /// (the receivers' tick grid; they tick a phase offset after each boundary), which is exactly
   /// the simulator's "used at the first tick >= t_s + delay". 0 = release at the exact arrival.
   double release_grid_s{1e-3};
+  /// The hosts' clocks already agree (--clocks synchronised): no offset estimation. Otherwise
+  /// the shim maps its clock onto the leader's (the session's time base) before it times a
+  /// release, and drops (counts) data that arrives before that mapping exists.
+  bool clocks_synchronised{false};
+  /// Bridge mode (transport/udp_bridge.hpp): data arrives from the peer site through
+  /// on_remote_data() instead of the local LCM; the delay model applies to it all the same.
+  bool remote_data{false};
 };
 
 class NetShim {
@@ -74,7 +86,7 @@ class NetShim {
   };
   struct Direction {
     std::atomic<std::uint64_t> received{0}, rejected{0}, before_session{0}, lost{0}, overflow{0},
-        forwarded{0};
+        forwarded{0}, before_clock_sync{0};
   };
   static constexpr std::int64_t kMaxSleepNs = 20'000'000;  ///< bounded sleeps: signals honoured
 
@@ -84,7 +96,11 @@ class NetShim {
   /// Runs the timing loop on the calling thread until `stop` (after comm.start()).
   void run(const std::atomic<bool>& stop);
   nlohmann::json statistics() const;
+  /// Bridge mode: a raw data message from the peer site (one thread only: the bridge's receiver).
+  /// Returns false if `channel` is not a data channel of this session.
+  bool on_remote_data(const std::string& channel, const void* data, int size);
   Session& session() { return *session_; }
+  const TimeSync& time_sync() const { return *sync_; }
   std::int64_t epoch_utime() const noexcept { return epoch_.load(); }
 
  private:
@@ -95,6 +111,7 @@ class NetShim {
   LcmComm& comm_;
   NetShimParams params_;
   std::unique_ptr<Session> session_;
+  std::unique_ptr<TimeSync> sync_;
   std::string channels_in_[3], channels_out_[3];
   int direction_of_[3]{0, 1, 1};  // 0: leader→follower, 1: follower→leader
   std::unique_ptr<DelayModel> models_[2];

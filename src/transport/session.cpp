@@ -41,6 +41,11 @@ Session::Session(LcmComm& comm, std::int8_t role, std::int64_t config_hash, std:
   comm_.add_periodic(100'000, [this] { publish(); });
 }
 
+std::string Session::mismatch_text(const Msg& m) const {
+  return fmt::format("{} (scenario '{}') has configuration hash {:016x}, ours is {:016x}: refusing to run together",
+                     role_name(m.role), m.scenario, m.config_hash, hash_);
+}
+
 Reject Session::on_message(const void* data, int size) {
   Msg m;
   if (size < 8) return Reject::decode_failed;
@@ -49,8 +54,17 @@ Reject Session::on_message(const void* data, int size) {
   if (used != size) return Reject::wrong_size;
   if (m.instance_id == instance_id_) return Reject::accepted;  // our own heartbeat (multicast loops back)
   if (m.role < 1 || m.role > 3) return Reject::out_of_range;
+  // Times are on the session's (leader's) clock. Until both sides know it (utime 0: the sender
+  // does not yet; clock_ready(): we do not) the message can only tell a configuration mismatch.
+  if (m.utime == 0 || !comm_.clock_ready()) {
+    std::lock_guard lk(mu_);
+    if (m.config_hash != hash_ && m.role != role_) mismatch_ = mismatch_text(m);
+    return Reject::before_clock_sync;
+  }
   const std::int64_t now = now_utime();
-  if (m.utime > now + kSessionWindowUs || m.utime < now - kSessionWindowUs) return Reject::outside_window;
+  const std::int64_t now_session = comm_.session_utime();
+  if (m.utime > now_session + kSessionWindowUs || m.utime < now_session - kSessionWindowUs)
+    return Reject::outside_window;
   std::lock_guard lk(mu_);
   PeerInfo& p = peers_[m.role];
   ReplayWindow& w = windows_[m.role];
@@ -72,9 +86,7 @@ Reject Session::on_message(const void* data, int size) {
   p.scenario = m.scenario;
   p.last_heard_utime = now;
   p.last_sent_utime = m.utime;
-  if (m.config_hash != hash_ && m.role != role_)
-    mismatch_ = fmt::format("{} (scenario '{}') has configuration hash {:016x}, ours is {:016x}: refusing to run together",
-                            role_name(m.role), m.scenario, m.config_hash, hash_);
+  if (m.config_hash != hash_ && m.role != role_) mismatch_ = mismatch_text(m);
   return Reject::accepted;
 }
 
@@ -86,7 +98,7 @@ void Session::publish() {
     m.epoch_utime = epoch_;
     m.state = state_;
   }
-  m.utime = now_utime();
+  m.utime = comm_.clock_ready() ? comm_.session_utime() : 0;  // 0: our clock map is not known yet
   m.config_hash = hash_;
   m.instance_id = instance_id_;
   m.period_us = period_us_;

@@ -75,6 +75,7 @@ class Session {
 
  private:
   Reject on_message(const void* data, int size);
+  std::string mismatch_text(const Msg& m) const;
   void publish();
 
   LcmComm& comm_;

@@ -77,7 +77,7 @@ class OnePortCompensator {
   void receive(const Eigen::MatrixBase<Derived>& y, double t_source, std::int64_t n_source,
                double t_arrival) noexcept {
     if (n_source % p_.decimation == 0) rbmflc_.update(y, t_source);
-    delay_est_.add(t_arrival - t_source, t_source);
+    if (p_.delay == DelayEstimate::kFiltered) delay_est_.add(t_arrival - t_source, t_source);
     t_source_ = t_source;
     t_arrival_ = t_arrival;
     ++received_;
@@ -109,7 +109,7 @@ class OnePortCompensator {
     if (p_.delay == DelayEstimate::kFiltered) return delay_est_.estimate();
     return t - t_source_;
   }
-  /// Filtered arrival delay (updated in every mode; used as D̂ in kFiltered).
+  /// Filtered arrival delay D̂ (kFiltered only: the other modes leave it empty and cost nothing).
   [[nodiscard]] const DelayEstimator& delay_estimator() const noexcept { return delay_est_; }
 
   [[nodiscard]] const Decomposer& decomposer() const noexcept { return rbmflc_; }

@@ -3,9 +3,10 @@
 // a line: reference = local + offset + skew · (local − local_ref). Identity until set.
 //
 // Written by one thread (the time-sync client, ~20 Hz), read by any number of threads, among
-// them the 1 kHz loop: a sequence lock (writer bumps the sequence to odd, stores, bumps to even;
-// readers retry while odd or changed), so reads are wait-free for the writer, lock-free and
-// allocation-free for readers, and never see half an update.
+// them the 1 kHz loop: two slots, each under a sequence number (odd while written); the writer
+// fills the inactive slot and then flips which one is active. Readers are lock-free and
+// allocation-free, never see half an update, and never wait for a writer they preempted (the
+// 1 kHz thread outranks the comm thread that writes: a plain seqlock could spin forever there).
 // ReferenceClock runs a PeriodicLoop (rt/periodic_loop.hpp) on the reference clock: deadlines on
 // the session's time base, slept on this host's clock through the current mapping.
 #include <atomic>
@@ -36,29 +37,34 @@ struct ClockLine {
 
 class ClockMap {
  public:
-  /// Writer side (one thread).
+  /// Writer side (one thread): fills the inactive slot, then makes it the active one.
   void set(const ClockLine& l) noexcept {
-    const std::uint32_t s = seq_.load(std::memory_order_relaxed);
-    seq_.store(s + 1, std::memory_order_relaxed);
+    const int w = 1 - active_.load(std::memory_order_relaxed);
+    Slot& sl = slots_[w];
+    const std::uint32_t s = sl.seq.load(std::memory_order_relaxed);
+    sl.seq.store(s + 1, std::memory_order_relaxed);
     std::atomic_thread_fence(std::memory_order_release);
-    local_ref_.store(l.local_ref_ns, std::memory_order_relaxed);
-    offset_.store(l.offset_ns, std::memory_order_relaxed);
-    skew_.store(l.skew, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    seq_.store(s + 2, std::memory_order_release);
+    sl.local_ref.store(l.local_ref_ns, std::memory_order_relaxed);
+    sl.offset.store(l.offset_ns, std::memory_order_relaxed);
+    sl.skew.store(l.skew, std::memory_order_relaxed);
+    sl.seq.store(s + 2, std::memory_order_release);
+    active_.store(w, std::memory_order_release);
     valid_.store(true, std::memory_order_release);
   }
-  /// Consistent snapshot (any thread, RT-safe).
+  /// Consistent snapshot (any thread, RT-safe). The active slot is never being written, so a
+  /// reader that preempted the writer does not wait for it; a retry happens only if two updates
+  /// completed during one read.
   [[nodiscard]] ClockLine get() const noexcept {
     ClockLine l;
     for (;;) {
-      const std::uint32_t s0 = seq_.load(std::memory_order_acquire);
+      const Slot& sl = slots_[active_.load(std::memory_order_acquire)];
+      const std::uint32_t s0 = sl.seq.load(std::memory_order_acquire);
       if (s0 & 1u) continue;
-      l.local_ref_ns = local_ref_.load(std::memory_order_relaxed);
-      l.offset_ns = offset_.load(std::memory_order_relaxed);
-      l.skew = skew_.load(std::memory_order_relaxed);
+      l.local_ref_ns = sl.local_ref.load(std::memory_order_relaxed);
+      l.offset_ns = sl.offset.load(std::memory_order_relaxed);
+      l.skew = sl.skew.load(std::memory_order_relaxed);
       std::atomic_thread_fence(std::memory_order_acquire);
-      if (seq_.load(std::memory_order_relaxed) == s0) return l;
+      if (sl.seq.load(std::memory_order_relaxed) == s0) return l;
     }
   }
   /// True once set() was called (an identity map that was never estimated is not "valid").
@@ -67,9 +73,13 @@ class ClockMap {
   [[nodiscard]] std::int64_t to_local(std::int64_t reference_ns) const noexcept { return get().to_local(reference_ns); }
 
  private:
-  std::atomic<std::uint32_t> seq_{0};
-  std::atomic<std::int64_t> local_ref_{0}, offset_{0};
-  std::atomic<double> skew_{0.0};
+  struct Slot {
+    std::atomic<std::uint32_t> seq{0};
+    std::atomic<std::int64_t> local_ref{0}, offset{0};
+    std::atomic<double> skew{0.0};
+  };
+  Slot slots_[2];
+  std::atomic<int> active_{0};
   std::atomic<bool> valid_{false};
 };
 

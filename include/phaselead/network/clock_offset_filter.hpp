@@ -19,11 +19,18 @@
 //    spikes are asymmetric (they hit one direction), so they bias θ; the gate drops them;
 //  * outlier test: once converged, |θ − predicted θ| ≤ outlier_k · spread + δ/2 + outlier_floor;
 //    `reset_after_outliers` rejections in a row mean the clock really jumped (peer restarted on
-//    another host, clock stepped): the window restarts from the new sample (likewise that many
-//    RTT-gated samples in a row: the path's round trip grew for good);
-//  * estimate: weighted least-squares line θ(t) = a + b (t − t_ref) over the window (weights
-//    1/(δ/2 + floor)²), b = skew (clamped to ±max_skew_ppm); with fewer than min_skew_span_ns of
-//    history the skew is 0 and a the weighted mean;
+//    another host, clock stepped): the window restarts from the new sample (likewise
+//    `reset_after_gated` RTT-gated samples in a row: the path's round trip grew for good; more
+//    than outliers, as on a loaded host half the samples may be gated, and a restart forgets
+//    the skew history);
+//  * estimate: weighted least-squares line θ(t) = a + b (t − t_ref) (weights 1/(δ/2 + floor)²).
+//    The level a comes from the window (64 samples: 3.2 s at 20 Hz). The slope b = skew comes
+//    from a longer baseline: the best (smallest-δ) sample of every anchor_period_ns, up to
+//    kAnchors of them (16 s at the defaults) — a slope fitted over the short window alone follows
+//    the scheduling noise of a loaded host (±50 ppm seen), the anchors' span divides that noise
+//    by five and more. With fewer than min_skew_span_ns of anchor history the window's own slope
+//    is used, with less than that of window history the skew is 0 and a the weighted mean;
+//    b is clamped to ±max_skew_ppm;
 //  * converged after min_samples accepted samples.
 #include <algorithm>
 #include <array>
@@ -55,8 +62,10 @@ struct ClockOffsetFilterParams {
   double outlier_k{4.0};                    ///< residual limit in robust spreads
   std::int64_t outlier_floor_ns{50'000};
   int reset_after_outliers{8};              ///< consecutive outliers → restart the window
-  int min_samples{5};                       ///< accepted samples before converged()
+  int reset_after_gated{40};                ///< consecutive RTT-gated samples → restart (2 s at 20 Hz)
+  int min_samples{10};                      ///< accepted samples before converged()
   std::int64_t min_skew_span_ns{1'000'000'000};  ///< history needed before skew is fitted
+  std::int64_t anchor_period_ns{500'000'000};    ///< one skew anchor (best sample) per period
   double max_skew_ppm{500.0};               ///< |skew| clamp (crystals: ±100 ppm)
   std::int64_t weight_floor_ns{10'000};
 
@@ -68,9 +77,9 @@ struct ClockOffsetFilterParams {
       throw std::invalid_argument("clock offset filter: margins must be >= 0 (weight floor > 0)");
     if (!(outlier_k > 0) || !std::isfinite(outlier_k))
       throw std::invalid_argument("clock offset filter: outlier_k must be > 0");
-    if (reset_after_outliers < 1 || min_samples < 1)
+    if (reset_after_outliers < 1 || reset_after_gated < 1 || min_samples < 1)
       throw std::invalid_argument("clock offset filter: counts must be >= 1");
-    if (!(max_skew_ppm >= 0) || !std::isfinite(max_skew_ppm) || min_skew_span_ns < 0)
+    if (!(max_skew_ppm >= 0) || !std::isfinite(max_skew_ppm) || min_skew_span_ns < 0 || anchor_period_ns <= 0)
       throw std::invalid_argument("clock offset filter: bad skew limits");
   }
 };
@@ -86,6 +95,7 @@ struct ClockOffsetCounters {
 class ClockOffsetFilter {
  public:
   static constexpr int kWindow = 64;
+  static constexpr int kAnchors = 32;
 
   explicit ClockOffsetFilter(const ClockOffsetFilterParams& p = {}) : p_((p.validate(), p)) {}
 
@@ -95,7 +105,7 @@ class ClockOffsetFilter {
     if (rtt > p_.max_rtt_ns) { ++c_.rtt_too_long; return TimeSampleVerdict::rtt_too_long; }
     if (n_ > 0 && static_cast<double>(rtt) > p_.gate_factor * static_cast<double>(min_rtt()) + p_.gate_margin_ns) {
       // A path whose round trip grew for good (route change) gates every sample: restart then.
-      if (++gated_run_ < p_.reset_after_outliers) { ++c_.rtt_gated; return TimeSampleVerdict::rtt_gated; }
+      if (++gated_run_ < p_.reset_after_gated) { ++c_.rtt_gated; return TimeSampleVerdict::rtt_gated; }
       return restart(s);
     }
     gated_run_ = 0;
@@ -112,6 +122,7 @@ class ClockOffsetFilter {
     }
     outlier_run_ = 0;
     push(x, y, rtt);
+    anchor(x, y, rtt);
     fit();
     ++c_.accepted;
     return TimeSampleVerdict::accepted;
@@ -148,7 +159,10 @@ class ClockOffsetFilter {
     gated_run_ = 0;
     base_ = s.offset_ns();
     t_ref_ = s.client_mid_ns();
+    na_ = 0;
+    ahead_ = 0;
     push(0.0, 0.0, s.rtt_ns());
+    anchor(0.0, 0.0, s.rtt_ns());
     fit();
     return TimeSampleVerdict::reset;
   }
@@ -159,6 +173,48 @@ class ClockOffsetFilter {
     head_ = (head_ + 1) % kWindow;
     n_ = std::min(n_ + 1, kWindow);
   }
+  // The best sample of each anchor period (relative to t_ref: x ≥ 0 for samples after the first).
+  void anchor(double x, double y, std::int64_t rtt) noexcept {
+    const auto bucket = static_cast<std::int64_t>(std::floor(x / static_cast<double>(p_.anchor_period_ns)));
+    if (na_ > 0) {
+      const int last = (ahead_ + kAnchors - 1) % kAnchors;
+      if (abucket_[last] == bucket) {
+        if (rtt < artt_[last]) ax_[last] = x, ay_[last] = y, artt_[last] = rtt;
+        return;
+      }
+    }
+    ax_[ahead_] = x;
+    ay_[ahead_] = y;
+    artt_[ahead_] = rtt;
+    abucket_[ahead_] = bucket;
+    ahead_ = (ahead_ + 1) % kAnchors;
+    na_ = std::min(na_ + 1, kAnchors);
+  }
+  double weight(std::int64_t rtt) const noexcept {
+    const double h = 0.5 * static_cast<double>(rtt) + static_cast<double>(p_.weight_floor_ns);
+    return 1.0 / (h * h);
+  }
+  // Weighted least-squares slope of (x, y) over n points, if they span at least min_skew_span_ns.
+  bool slope(const double* x, const double* y, const std::int64_t* rtt, int n, double& b) const noexcept {
+    if (n < 3) return false;
+    double sw = 0, sx = 0, sy = 0, xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
+    for (int i = 0; i < n; ++i) {
+      const double w = weight(rtt[i]);
+      sw += w; sx += w * x[i]; sy += w * y[i];
+      xmin = std::min(xmin, x[i]); xmax = std::max(xmax, x[i]);
+    }
+    if (xmax - xmin < static_cast<double>(p_.min_skew_span_ns)) return false;
+    const double xm = sx / sw, ym = sy / sw;
+    double sxx = 0, sxy = 0;
+    for (int i = 0; i < n; ++i) {
+      const double w = weight(rtt[i]);
+      sxx += w * (x[i] - xm) * (x[i] - xm);
+      sxy += w * (x[i] - xm) * (y[i] - ym);
+    }
+    if (!(sxx > 0)) return false;
+    b = sxy / sxx;
+    return true;
+  }
   std::int64_t min_rtt() const noexcept {
     std::int64_t m = std::numeric_limits<std::int64_t>::max();
     for (int i = 0; i < n_; ++i) m = std::min(m, rtt_[i]);
@@ -166,36 +222,21 @@ class ClockOffsetFilter {
   }
   double predict_rel(double x) const noexcept { return a_ + b_ * (x - xm_); }
   void fit() noexcept {
-    double sw = 0, sx = 0, sy = 0, xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
+    double sw = 0, sx = 0, sy = 0;
     for (int i = 0; i < n_; ++i) {
-      const double h = 0.5 * static_cast<double>(rtt_[i]) + static_cast<double>(p_.weight_floor_ns);
-      const double w = 1.0 / (h * h);
+      const double w = weight(rtt_[i]);
       sw += w; sx += w * x_[i]; sy += w * y_[i];
-      xmin = std::min(xmin, x_[i]); xmax = std::max(xmax, x_[i]);
     }
     xm_ = sx / sw;
-    const double ym = sy / sw;
+    a_ = sy / sw;
     double b = 0.0;
-    if (xmax - xmin >= static_cast<double>(p_.min_skew_span_ns) && n_ >= 3) {
-      double sxx = 0, sxy = 0;
-      for (int i = 0; i < n_; ++i) {
-        const double h = 0.5 * static_cast<double>(rtt_[i]) + static_cast<double>(p_.weight_floor_ns);
-        const double w = 1.0 / (h * h);
-        sxx += w * (x_[i] - xm_) * (x_[i] - xm_);
-        sxy += w * (x_[i] - xm_) * (y_[i] - ym);
-      }
-      if (sxx > 0) b = sxy / sxx;
-      const double lim = p_.max_skew_ppm * 1e-6;
-      b = std::clamp(b, -lim, lim);
-    }
-    a_ = ym;
-    b_ = b;
+    if (!slope(ax_.data(), ay_.data(), artt_.data(), na_, b) && !slope(x_.data(), y_.data(), rtt_.data(), n_, b)) b = 0.0;
+    const double lim = p_.max_skew_ppm * 1e-6;
+    b_ = std::clamp(b, -lim, lim);
     double r2 = 0;
     for (int i = 0; i < n_; ++i) {
-      const double h = 0.5 * static_cast<double>(rtt_[i]) + static_cast<double>(p_.weight_floor_ns);
-      const double w = 1.0 / (h * h);
       const double r = y_[i] - predict_rel(x_[i]);
-      r2 += w * r * r;
+      r2 += weight(rtt_[i]) * r * r;
     }
     spread_ = std::sqrt(r2 / sw);
   }
@@ -203,7 +244,9 @@ class ClockOffsetFilter {
   ClockOffsetFilterParams p_;
   std::array<double, kWindow> x_{}, y_{};
   std::array<std::int64_t, kWindow> rtt_{};
-  int n_ = 0, head_ = 0, outlier_run_ = 0, gated_run_ = 0;
+  std::array<double, kAnchors> ax_{}, ay_{};
+  std::array<std::int64_t, kAnchors> artt_{}, abucket_{};
+  int n_ = 0, head_ = 0, outlier_run_ = 0, gated_run_ = 0, na_ = 0, ahead_ = 0;
   std::int64_t base_ = 0, t_ref_ = 0;
   double a_ = 0, b_ = 0, xm_ = 0, spread_ = 0;
   ClockOffsetCounters c_{};

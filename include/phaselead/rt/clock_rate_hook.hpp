@@ -46,6 +46,14 @@ inline double clock_rate_for_testing() noexcept {
   return h.active.load(std::memory_order_acquire) ? h.rate : 1.0;
 }
 
+/// Seconds of this process's (scaled) clock since the rate was set; 0 without the hook. With
+/// it, a peer's true offset to this clock drifts by (rate − 1) · this.
+inline double seconds_since_clock_rate_pivot(std::int64_t scaled_now_ns) noexcept {
+  const auto& h = detail::clock_rate_hook();
+  if (!h.active.load(std::memory_order_acquire)) return 0.0;
+  return static_cast<double>(scaled_now_ns - h.pivot_ns) * 1e-9;
+}
+
 /// This process's clock [ns] from a raw CLOCK_MONOTONIC reading, and back.
 inline std::int64_t scaled_from_raw_ns(std::int64_t raw) noexcept {
   const auto& h = detail::clock_rate_hook();

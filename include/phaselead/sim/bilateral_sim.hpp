@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "phaselead/network/delay_models.hpp"
+#include "phaselead/network/source_time_error.hpp"
 #include "phaselead/stations/follower_station.hpp"
 #include "phaselead/devices/human_operator.hpp"
 #include "phaselead/stations/leader_station.hpp"
@@ -44,6 +45,11 @@ struct BilateralSimConfig {
   /// the environment force measured at the current tick instead of the delayed samples -- a perfect
   /// prediction of the force one follower->leader delay ahead. Needs compensator mode none.
   bool oracle_force = false;
+  /// The follower's session clock runs this much behind the leader's (its clock-offset estimate
+  /// is off): every follower time stamp, its decomposer's time and its view of leader delays
+  /// shift, and the leader measures follower delays this much too long. The delay-estimate
+  /// study; inactive by default.
+  SourceTimeErrorParams follower_clock_error{};
 
   void validate() const {
     if (!(dt > 0) || !(duration_s > 0)) throw std::invalid_argument("bilateral sim: dt, duration_s must be > 0");
@@ -66,6 +72,7 @@ struct BilateralSimConfig {
     follower_station.validate();
     leader_to_follower.validate();
     follower_to_leader.validate();
+    follower_clock_error.validate();
   }
 };
 
@@ -125,7 +132,9 @@ class BilateralSim {
     const auto& rl = leader_.read();
     const auto& rf = follower_.read();
     const double now = t + 1e-9;  // arrival <= t up to rounding
-    l2f_.deliver(now, [&](const LeaderState& m, double) { fs_.on_leader_state(m, t); });
+    // The follower runs on its own session clock: t minus its clock-offset error (0 by default).
+    const double tf = c_.follower_clock_error.active() ? t - clock_error_.at(t) : t;
+    l2f_.deliver(now, [&](const LeaderState& m, double) { fs_.on_leader_state(m, tf); });
     if (c_.oracle_force && t + 1e-9 >= c_.leader_station.switch_on_s) {
       f2l_force_.deliver(now, [](const FollowerForce&, double) {});  // delayed samples: discarded
       ls_.on_follower_force(current_force_msg(rf, t), t);
@@ -138,7 +147,7 @@ class BilateralSim {
     const auto& lk = ls_.tick(rl, t);
     leader_.write(lk.command);
     op_.feel(lk.feedback);  // what the hand feels (reactive operator model only)
-    const auto& fk = fs_.tick(rf, t);
+    const auto& fk = fs_.tick(rf, tf);
     follower_.write(fk.command);
     l2f_.send(lk.state, t);
     if (fk.sends_weights) f2l_weights_.send(fs_.weights_msg(), t);
@@ -208,6 +217,7 @@ class BilateralSim {
   SimulatedChannel<LeaderState> l2f_;
   SimulatedChannel<FollowerForce> f2l_force_;
   SimulatedChannel<FollowerWeights> f2l_weights_;
+  SourceTimeError clock_error_{c_.follower_clock_error};
   BilateralSample sample_{};
   FollowerForce oracle_msg_{};
   std::int64_t n_ = 0, steps_ = 0;
