@@ -123,6 +123,7 @@ TEST(NetShim, FollowsDelayModelsPerDirection) {
 TEST(NetShim, ValidatesBeforeSchedulingAndForwardsOnlyTheSessionsOwnTraffic) {
   constexpr std::int64_t kHash = 78;
   NetShimParams p;
+  p.clocks_synchronised = true;  // one process, one clock: no leader answers a time transfer here
   p.leader_to_follower.profile = DelayProfile::constant;
   p.leader_to_follower.constant_ms = 20;
   p.follower_to_leader.profile = DelayProfile::constant;
