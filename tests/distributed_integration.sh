@@ -152,9 +152,16 @@ never_joins)
   # say why in one line.
   in_netns bash -c '
     B=$1; S=$2; D=$3
+    t0=$(date +%s.%N)
     "$B/leader/phaselead-leader" "$S" --duration 2 --wait-timeout 2 --log-dir "$D/l" > "$D/leader.log" 2>&1; RL=$?
+    t1=$(date +%s.%N)
     "$B/follower/phaselead-follower" "$S" --duration 2 --wait-timeout 2 --log-dir "$D/f" > "$D/follower.log" 2>&1; RF=$?
+    t2=$(date +%s.%N)
     echo "exit codes: leader $RL follower $RF"; tail -1 "$D/leader.log"; tail -1 "$D/follower.log"
+    # each gave up at its 2 s wait (start-up and a loaded machine: allow 3 s more, not the 2 s run)
+    slow=$(echo "$t0 $t1 $t2" | awk "{print (\$2-\$1 > 5 || \$3-\$2 > 5)}")
+    echo "gave up after $(echo "$t0 $t1" | awk "{printf \"%.2f\", \$2-\$1}") s (leader), $(echo "$t1 $t2" | awk "{printf \"%.2f\", \$2-\$1}") s (follower)"
+    [ "$slow" = 0 ] &&
     [ $RL = 3 ] && [ $RF = 3 ] && tail -1 "$D/leader.log" | grep -q "no follower" && tail -1 "$D/follower.log" | grep -q "leader never joined"' _ "$B" "$SCEN" "$OUT" \
     || fail "a lonely station did not exit 3 with its reason"
   ;;
