@@ -1,6 +1,12 @@
 #include "transport/time_sync.hpp"
 
+#include <chrono>
+#include <thread>
+
+#include <fmt/format.h>
+
 #include "phaselead/rt/periodic_loop.hpp"
+#include "transport/session.hpp"
 #include "phaselead_lcm/lcmt_timesync.hpp"
 
 namespace phaselead::tools {
@@ -93,6 +99,26 @@ TimeSyncStatus TimeSync::status() const {
   st.answered = answered_;
   st.filter = filter_.counters();
   return st;
+}
+
+// Follower: waits until the offset to the leader's clock is known (the leader: at once).
+// Returns why not within `timeout_s` (or a configuration mismatch), empty when ready.
+std::string wait_for_clock(const TimeSync& sync, const Session& session, double timeout_s) {
+  const std::int64_t deadline = now_utime() + static_cast<std::int64_t>(timeout_s * 1e6);
+  while (!sync.ready()) {
+    if (auto mm = session.mismatch(); !mm.empty()) return mm;
+    if (now_utime() >= deadline) {
+      const auto st = sync.status();
+      return st.responses == 0
+                 ? fmt::format("no leader answered the clock transfer within {:.1f} s ({} requests sent): the leader "
+                               "never joined (or runs another scenario)", timeout_s, st.requests)
+                 : fmt::format("the clock offset to the leader did not converge within {:.1f} s ({} of {} responses "
+                               "accepted, round trip {:.1f} ms)", timeout_s, st.filter.accepted, st.responses,
+                               st.last_rtt_ns / 1e6);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return {};
 }
 
 nlohmann::json to_json(const TimeSyncStatus& s) {

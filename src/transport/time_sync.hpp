@@ -11,6 +11,7 @@
 // Runs on the comm thread (callbacks, periodic job); status() from any thread.
 #include <cstdint>
 #include <mutex>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -66,6 +67,13 @@ class TimeSync {
   std::int64_t seq_{0}, last_request_ns_{0};
   std::uint64_t requests_{0}, responses_{0}, answered_{0};
 };
+
+class Session;
+
+/// Follower / netshim: waits until the offset to the leader's clock is known (the leader: at
+/// once). Returns why not within `timeout_s` (or the session's configuration mismatch), empty
+/// when ready.
+std::string wait_for_clock(const TimeSync& sync, const Session& session, double timeout_s);
 
 nlohmann::json to_json(const TimeSyncStatus& s);
 
