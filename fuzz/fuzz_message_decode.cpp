@@ -13,6 +13,7 @@
 #include "phaselead_lcm/lcmt_session.hpp"
 #include "transport/message_auth.hpp"
 #include "transport/message_validation.hpp"
+#include "transport/session.hpp"
 
 using namespace phaselead::tools;
 
@@ -92,9 +93,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       break;
     }
     default: {
-      phaselead_lcm::lcmt_session m;
-      const int used = m.decode(buf, 0, n);
-      require(used <= n);
+      phaselead_lcm::lcmt_session m;  // what Session::on_message decodes with (never throws)
+      const Reject r = Session::decode(buf, n, m);
+      require(r == Reject::accepted || r == Reject::decode_failed || r == Reject::wrong_size);
       break;
     }
   }

@@ -46,12 +46,28 @@ std::string Session::mismatch_text(const Msg& m) const {
                      role_name(m.role), m.scenario, m.config_hash, hash_);
 }
 
+Reject Session::decode(const void* data, int size, Msg& m) noexcept {
+  // The generated decoder computes `length - 1` of the scenario string unchecked (0 throws,
+  // INT_MIN overflows), so the length field is checked on the raw bytes first: fingerprint and
+  // seven int64 + two int8 fields (58 bytes), int32 length (with the NUL), text, key id + tag.
+  constexpr int kStringAt = 58, kTrailer = 20;
+  if (!data || size < kStringAt + 4 + kTrailer) return Reject::decode_failed;
+  const auto* b = static_cast<const unsigned char*>(data) + kStringAt;
+  const std::int64_t len = static_cast<std::int32_t>((std::uint32_t{b[0]} << 24) | (std::uint32_t{b[1]} << 16) |
+                                                     (std::uint32_t{b[2]} << 8) | std::uint32_t{b[3]});
+  if (len < 1 || kStringAt + 4 + len + kTrailer != size) return Reject::wrong_size;
+  try {
+    const int used = m.decode(data, 0, size);
+    if (used < 0) return Reject::decode_failed;
+    return used == size ? Reject::accepted : Reject::wrong_size;
+  } catch (const std::exception&) {
+    return Reject::decode_failed;
+  }
+}
+
 Reject Session::on_message(const void* data, int size) {
   Msg m;
-  if (size < 8) return Reject::decode_failed;
-  const int used = m.decode(data, 0, size);
-  if (used < 0) return Reject::decode_failed;
-  if (used != size) return Reject::wrong_size;
+  if (const Reject r = decode(data, size, m); r != Reject::accepted) return r;
   if (m.instance_id == instance_id_) return Reject::accepted;  // our own heartbeat (multicast loops back)
   if (m.role < 1 || m.role > 3) return Reject::out_of_range;
   // Times are on the session's (leader's) clock. Until both sides know it (utime 0: the sender

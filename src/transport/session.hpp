@@ -72,6 +72,10 @@ class Session {
   /// Instance id of the peer of `role` from accepted SESSION messages (0: none heard yet).
   const std::atomic<std::int64_t>& bound_instance(std::int8_t role) const { return bound_[role]; }
   const ChannelCounters& counters() const noexcept { return *counters_; }
+  /// Decodes a SESSION message exactly (accepted, decode_failed, wrong_size), never throwing:
+  /// the generated decoder throws std::length_error for a string length field of 0 (found by
+  /// fuzz/fuzz_message_decode), which on the comm thread would end the process.
+  static Reject decode(const void* data, int size, Msg& m) noexcept;
 
  private:
   Reject on_message(const void* data, int size);

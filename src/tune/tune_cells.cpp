@@ -70,7 +70,8 @@ CellMap read_cells(const std::string& path, int signals) {
 void check_cells(const CellMap& cells, const std::string& path, const SearchSpace& space, double dt, int starts,
                  int maxeval) {
   constexpr double kRel = 1e-6;  // the file stores 17 significant digits; time constants 6
-  for (const auto& [key, r] : cells) {
+  for (const auto& cell : cells) {
+    const auto& r = cell.second;  // (a named reference: clang 14 cannot capture structured bindings)
     auto bad = [&](const std::string& what) {
       throw ToolError(fmt::format("{}: cell f_max {} Hz, delay {} ms: {} (not what this configuration produces; "
                                   "use --fresh)", path, r.f_max, r.delay_ms, what));
