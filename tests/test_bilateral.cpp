@@ -139,7 +139,10 @@ TEST(FollowerStation, TwoPortWeightsMessage) {
   EXPECT_EQ(w.num_weights, p.rbmflc.grid.kernel_size());
   EXPECT_EQ(w.num_dof, 1);
   EXPECT_EQ(w.seq, 99);
-  EXPECT_EQ(w.weights[3], fs.decomposer()->weights()(3, 0));
+  ASSERT_GT(w.num_weights, 3);
+  for (int k = 0; k < w.num_weights; ++k) EXPECT_EQ(w.weights[k], fs.decomposer()->weights()(k, 0)) << "weight " << k;
+  EXPECT_GT(fs.decomposer()->weights().col(0).norm(), 0.0) << "a sinusoid gives non-zero weights";
+  EXPECT_EQ(w.utime, to_utime(99e-3));
 }
 
 TEST(BilateralSim, DeterministicSameSeedSameResult) {
@@ -176,18 +179,93 @@ TEST(BilateralSim, BoundedAndCompensatorReducesForceErrorAt60ms) {
   }
 }
 
-TEST(BilateralSim, ThreeDofCompilesAndRuns) {
+// Three axes, motion along (1, 1, 0): the devices stay on that line (x = y, z = 0), and along
+// the x axis alone the 3-DoF simulator reproduces the 1-DoF one (noise-free sensors: the noise
+// is drawn per axis).
+TEST(BilateralSim, ThreeDofStaysOnItsAxisAndMatchesOneDof) {
   auto c = short_config(CompensatorMode::one_port, 1.0, 0.5);
   c.leader_station.compensator.rbmflc.grid = {0.5, 3.0, 0.5};
+  c.leader.force_noise_std = c.follower.force_noise_std = 0.0;  // per-axis noise draws would differ
   BilateralSim<double, 3> sim(c, Eigen::Vector3d(1, 1, 0));
   BilateralMetrics m(c.duration_s, 0.5, 0.1, c.dt);
+  double off_axis = 0.0;
   while (!sim.done()) {
     const BilateralSample* s = nullptr;
     PHASELEAD_EXPECT_NO_ALLOC(s = &sim.step());
     m.add(*s);
+    for (const auto* x : {&sim.leader_device().true_position(), &sim.follower_device().true_position()})
+      off_axis = std::max({off_axis, std::abs((*x)[2]), std::abs((*x)[0] - (*x)[1])});
   }
   EXPECT_TRUE(m.finite());
   EXPECT_GT(m.max_abs_position(), 0.01);  // it moved along the diagonal axis
+  EXPECT_LT(off_axis, 1e-9 * m.max_abs_position()) << "the motion left the (1, 1, 0) line";
+
+  BilateralSim<double, 3> along_x(c, Eigen::Vector3d(1, 0, 0));
+  BilateralSim<double, 1> one(c);
+  double worst = 0.0;
+  while (!one.done()) {
+    const BilateralSample a = along_x.step();
+    const BilateralSample& b = one.step();
+    worst = std::max({worst, std::abs(a.xl - b.xl), std::abs(a.xf - b.xf), std::abs(a.f_applied - b.f_applied)});
+  }
+  EXPECT_LT(worst, 1e-9) << "3-DoF along x differs from the 1-DoF simulator";
+}
+
+// LeaderStation<float>: double parameters, float state, next to the double station on the same
+// input. Without a compensator (M-TDPC and the ramp only) they agree to float precision; the
+// float one-port R-BMFLC follows the double one within a few per cent (float rounding in the
+// gain recursion; use double for the compensator where that matters).
+namespace {
+struct FloatVsDouble {
+  double rms_diff = 0.0, rms = 0.0, max_abs_float = 0.0;
+  std::uint64_t received_f = 0, received_d = 0;
+};
+FloatVsDouble float_beside_double(CompensatorMode mode) {
+  auto c = short_config(mode, 1.0, 0.0);
+  LeaderStation<float, 1> lf(c.leader_station);
+  LeaderStation<double, 1> ld(c.leader_station);
+  DeviceReading<float, 1> rf;
+  DeviceReading<double, 1> rd;
+  FloatVsDouble r;
+  int counted = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const double t = n * 1e-3;
+    FollowerForce m;
+    m.utime = to_utime(t - 0.06);
+    m.seq = n;
+    m.num_dof = 1;
+    m.force[0] = 10.0 * std::sin(2 * M_PI * 0.8 * (t - 0.06));
+    if (t >= 0.06) {
+      lf.on_follower_force(m, t);
+      ld.on_follower_force(m, t);
+    }
+    rd.velocity[0] = 0.1 * std::cos(2 * M_PI * 0.8 * t);
+    rf.velocity[0] = static_cast<float>(rd.velocity[0]);
+    const double f = lf.tick(rf, t).command[0], d = ld.tick(rd, t).command[0];
+    r.max_abs_float = std::max(r.max_abs_float, std::isfinite(f) ? std::abs(f) : 1e300);
+    if (t < 2.0) continue;  // after the start-up transient
+    r.rms_diff += (f - d) * (f - d);
+    r.rms += d * d;
+    ++counted;
+  }
+  r.rms_diff = std::sqrt(r.rms_diff / counted);
+  r.rms = std::sqrt(r.rms / counted);
+  r.received_f = lf.counters().received;
+  r.received_d = ld.counters().received;
+  return r;
+}
+}  // namespace
+
+TEST(LeaderStation, FloatScalarRunsBesideDouble) {
+  const FloatVsDouble none = float_beside_double(CompensatorMode::none);
+  EXPECT_GT(none.rms, 1.0);
+  EXPECT_LT(none.rms_diff, 1e-5 * none.rms) << "float M-TDPC strays from the double one";
+  const FloatVsDouble one = float_beside_double(CompensatorMode::one_port);
+  EXPECT_GT(one.rms, 1.0);
+  EXPECT_LT(one.max_abs_float, 2.0 * 10.0) << "bounded";
+  EXPECT_LT(one.rms_diff, 0.1 * one.rms) << "float one-port strays from the double one";
+  EXPECT_EQ(one.received_f, one.received_d);
+  EXPECT_EQ(one.received_f, 4000u - 60u);
 }
 
 TEST(LeaderStation, OutputLimitsClampTheCompensator) {

@@ -109,10 +109,11 @@ TEST(Tdpa, PassivityPropertyRandomSignalsAndDelays) {
   int sat_seen = 0;
   for (std::uint64_t seed = 100; seed < 110; ++seed) {
     TdpaParams<double> p;
-    p.gain_max = 30.0;
+    p.gain_max = (seed % 2) ? 30.0 : 3.0;  // a device limit and a very tight one
     TdpaImpedance<double, 1> pc(p);
     random_delay_property(pc, seed, p.gain_max * p.epsilon, &sat_seen);
   }
+  EXPECT_GT(sat_seen, 0) << "the tight gain_max cases should saturate at least once";
 }
 
 TEST(Mtdpc, XiHZeroEqualsTdpaBitForBit) {

@@ -131,9 +131,15 @@ TEST(StationRuntime, OnePortLoopBodyDoesNotAllocate) { run_loop_without_allocati
 TEST(StationRuntime, TwoPortLoopBodyDoesNotAllocate) { run_loop_without_allocation("fig19_triangular_two_port.toml"); }
 
 // Fed exactly the simulator's deliveries (messages sent at tick k with the sim's delays arrive
-// at the first tick >= t_s + delay), the two runtimes reproduce BilateralSim bit for bit.
-TEST(StationRuntime, ReproducesTheSimulator) {
-  const sim::Scenario sc = scenario("fig19_triangular_one_port.toml");
+// at the first tick >= t_s + delay), the two runtimes reproduce BilateralSim bit for bit: the
+// one-port (force messages) and the two-port (weights messages) wiring. Returns the ticks whose
+// leader force, leader position, follower position and environment force are identical.
+namespace {
+struct Equivalence {
+  std::int64_t same = 0, ticks = 0, weights_messages = 0;
+};
+Equivalence runtimes_beside_simulator(const char* file) {
+  const sim::Scenario sc = scenario(file);
   const BilateralSimConfig& cfg = sc.bilateral;
   BilateralSim<double, 1> ref(cfg);
   LeaderRuntime<1> leader(cfg, 1);
@@ -151,7 +157,9 @@ TEST(StationRuntime, ReproducesTheSimulator) {
   // lose bits, so re-encode from the stations' outputs).
   SimulatedChannel<phaselead_lcm::lcmt_leader_state> l2f(cfg.leader_to_follower, 4096);
   SimulatedChannel<phaselead_lcm::lcmt_follower_force> f2l(cfg.follower_to_leader, 4096);
-  std::int64_t same = 0, n = 0;
+  SimulatedChannel<phaselead_lcm::lcmt_follower_weights> f2l_weights(cfg.follower_to_leader, 4096);
+  Equivalence e;
+  std::int64_t& n = e.ticks;
   while (!ref.done()) {
     const BilateralSample& s = ref.step();
     const double t = static_cast<double>(n) * cfg.dt;
@@ -163,11 +171,15 @@ TEST(StationRuntime, ReproducesTheSimulator) {
       auto b = encode(m);
       comm.inject("PHASELEAD_FOLLOWER_FORCE_DELAYED", b.data(), static_cast<int>(b.size()));
     });
+    f2l_weights.deliver(t + 1e-9, [&](const phaselead_lcm::lcmt_follower_weights& m, double) {
+      auto b = encode(m);
+      comm.inject("PHASELEAD_FOLLOWER_WEIGHTS_DELAYED", b.data(), static_cast<int>(b.size()));
+    });
     leader.tick(n);
     follower.tick(n);
     const auto& lr = leader.log()[static_cast<std::size_t>(n)];
     const auto& fr = follower.log()[static_cast<std::size_t>(n)];
-    if (lr.f_applied == s.f_applied && lr.xl == s.xl && fr.xf == s.xf && fr.f_env == s.f_env) ++same;
+    if (lr.f_applied == s.f_applied && lr.xl == s.xl && fr.xf == s.xf && fr.f_env == s.f_env) ++e.same;
     // What the runtimes sent this tick, as the comm thread would publish it.
     const auto& ls = leader.station().last().state;
     phaselead_lcm::lcmt_leader_state lm;
@@ -180,18 +192,50 @@ TEST(StationRuntime, ReproducesTheSimulator) {
     lm.position = {ls.position[0]};
     lm.velocity = {ls.velocity[0]};
     l2f.send(lm, t);
-    const auto& ff = follower.station().last().force_msg;
-    phaselead_lcm::lcmt_follower_force fm;
-    fm.utime = ff.utime;
-    fm.seq = n;
-    fm.config_hash = 7;
-    fm.tick = n;
-    fm.instance_id = 2;
-    fm.num_dof = 1;
-    fm.force = {ff.force[0]};
-    fm.position = {ff.position[0]};
-    f2l.send(fm, t);
+    const auto& fk = follower.station().last();
+    if (fk.sends_weights) {
+      const auto& w = follower.station().weights_msg();
+      phaselead_lcm::lcmt_follower_weights wm;
+      wm.utime = w.utime;
+      wm.seq = n;
+      wm.config_hash = 7;
+      wm.tick = n;
+      wm.instance_id = 2;
+      wm.num_dof = 1;
+      wm.num_weights = w.num_weights;
+      wm.weights = {std::vector<double>(w.weights.begin(), w.weights.begin() + w.num_weights)};
+      wm.force = {w.force[0]};
+      f2l_weights.send(wm, t);
+      ++e.weights_messages;
+    } else {
+      const auto& ff = fk.force_msg;
+      phaselead_lcm::lcmt_follower_force fm;
+      fm.utime = ff.utime;
+      fm.seq = n;
+      fm.config_hash = 7;
+      fm.tick = n;
+      fm.instance_id = 2;
+      fm.num_dof = 1;
+      fm.force = {ff.force[0]};
+      fm.position = {ff.position[0]};
+      f2l.send(fm, t);
+    }
     ++n;
   }
-  EXPECT_EQ(same, n) << "ticks identical to BilateralSim";
+  return e;
+}
+}  // namespace
+
+TEST(StationRuntime, ReproducesTheSimulatorOnePort) {
+  const Equivalence e = runtimes_beside_simulator("fig19_triangular_one_port.toml");
+  EXPECT_GT(e.ticks, 1000);
+  EXPECT_EQ(e.weights_messages, 0);
+  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
+}
+
+TEST(StationRuntime, ReproducesTheSimulatorTwoPort) {
+  const Equivalence e = runtimes_beside_simulator("fig19_triangular_two_port.toml");
+  EXPECT_GT(e.ticks, 1000);
+  EXPECT_GT(e.weights_messages, e.ticks / 2) << "the two-port follower sends weights";
+  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
 }

@@ -7,7 +7,8 @@
 #include <fstream>
 #include <mutex>
 
-#include "config/csv.hpp"
+#include "config/tool_error.hpp"
+#include "expect_throw_message.hpp"
 #include "config/params_io.hpp"
 #include "phaselead/sim/signal_corpus.hpp"
 #include "tune/tune.hpp"
@@ -23,12 +24,7 @@ TEST(ToolsTune, ParseGrid) {
   EXPECT_EQ(parse_grid("1,2.5", "g"), (std::vector<double>{1.0, 2.5}));
   for (const char* bad : {"", "5:1:0.5", "1:5:0", "1:5:-1", "1:5", "a:b:c", "1,,2", "1,x", "1:2:3:4", "2,2", "1:1e9:1e-3"})
     EXPECT_THROW(parse_grid(bad, "--f-max"), ToolError) << bad;
-  try {
-    parse_grid("5:1:0.5", "--f-max");
-  } catch (const ToolError& e) {
-    EXPECT_NE(std::string(e.what()).find("--f-max"), std::string::npos);
-    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
-  }
+  EXPECT_THROW_MESSAGE(parse_grid("5:1:0.5", "--f-max"), ToolError, "--f-max");
 }
 
 TEST(ToolsTune, ParseSeeds) {

@@ -7,7 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "config/csv.hpp"
+#include "config/tool_error.hpp"
+#include "expect_throw_message.hpp"
 #include "config/params_io.hpp"
 #include "tune/tune_stages.hpp"
 
@@ -92,12 +93,7 @@ TEST(TuneCells, LineRoundTripsThroughTheReader) {
   EXPECT_EQ(b.near_best, 2);
   EXPECT_EQ(b.nc_sig, r.nc_sig);
   // Another training-set size wrote it: refused, naming the file.
-  try {
-    read_cells((d / "cells.csv").string(), 3);
-    ADD_FAILURE() << "no error";
-  } catch (const ToolError& e) {
-    EXPECT_NE(std::string(e.what()).find("unexpected header"), std::string::npos) << e.what();
-  }
+  EXPECT_THROW_MESSAGE(read_cells((d / "cells.csv").string(), 3), ToolError, "unexpected header");
   EXPECT_TRUE(read_cells((d / "absent.csv").string(), 2).empty());
   fs::remove_all(d);
 }

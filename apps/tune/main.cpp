@@ -11,6 +11,7 @@
 #include "config/app_common.hpp"
 #include "config/cli_checks.hpp"
 #include "config/csv.hpp"
+#include "config/tool_error.hpp"
 #include "tune/tune_stages.hpp"
 
 using namespace phaselead;

@@ -44,6 +44,7 @@
 #include "phaselead/rt/realtime_policy.hpp"
 #include "phaselead/rt/spsc_queue.hpp"
 
+#include "phaselead/stations/compensator_mode.hpp"
 #include "phaselead/stations/leader_station.hpp"
 #include "phaselead/stations/follower_station.hpp"
 

@@ -1,15 +1,11 @@
 #pragma once
 // Strict CSV reading for the tools: every problem becomes a ToolError naming file, line, column.
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace phaselead::tools {
+#include "config/tool_error.hpp"
 
-/// An error the tools report as one line and a non-zero exit.
-struct ToolError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace phaselead::tools {
 
 struct CsvTable {
   std::string path;

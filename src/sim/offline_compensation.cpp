@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "config/csv.hpp"
+#include "config/tool_error.hpp"
 #include "config/params_io.hpp"
 
 namespace phaselead::tools {

@@ -12,6 +12,7 @@
 
 #include "config/csv.hpp"
 #include "config/progress.hpp"
+#include "config/tool_error.hpp"
 
 namespace phaselead::tools {
 

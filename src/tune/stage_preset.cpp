@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "config/csv.hpp"
+#include "config/tool_error.hpp"
 #include "config/params_io.hpp"
 
 namespace phaselead::tools {

@@ -35,26 +35,24 @@
 #include <vector>
 
 #include "phaselead/core/harmonic_basis.hpp"
+#include "phaselead/detail/enum_names.hpp"
 
 namespace phaselead {
 
 enum class GainUpdate { kReference, kRecursive, kRotating, kPeriodicTable };
 
-inline const char* to_string(GainUpdate u) {
-  switch (u) {
-    case GainUpdate::kReference: return "reference";
-    case GainUpdate::kRecursive: return "recursive";
-    case GainUpdate::kRotating: return "rotating";
-    case GainUpdate::kPeriodicTable: return "table";
-  }
-  return "?";
-}
+inline constexpr detail::EnumNames<GainUpdate, 4> kGainUpdateNames{{
+    {GainUpdate::kReference, "reference"},
+    {GainUpdate::kRecursive, "recursive"},
+    {GainUpdate::kRotating, "rotating"},
+    {GainUpdate::kPeriodicTable, "table"},
+}};
+
+inline const char* to_string(GainUpdate u) { return detail::name_of(kGainUpdateNames, u); }
+/// Throws std::invalid_argument naming the accepted spellings.
 inline GainUpdate gain_update_from_string(const std::string& s) {
-  if (s == "reference" || s == "literal") return GainUpdate::kReference;
-  if (s == "recursive" || s == "n2") return GainUpdate::kRecursive;
-  if (s == "rotating" || s == "fast") return GainUpdate::kRotating;
-  if (s == "table") return GainUpdate::kPeriodicTable;
-  throw std::invalid_argument("unknown update '" + s + "' (reference|recursive|rotating|fast|table)");
+  if (const auto u = detail::value_named(kGainUpdateNames, s)) return *u;
+  throw std::invalid_argument("unknown update '" + s + "' (" + detail::names_list(kGainUpdateNames) + ")");
 }
 
 struct GainParams {

@@ -35,6 +35,13 @@ struct MtdpcParams {
     return std::pow(rho, dt / window_s);
   }
 
+  /// The same parameters in another scalar type (a float station keeps double parameters).
+  template <class To>
+  [[nodiscard]] MtdpcParams<To> cast() const {
+    return {static_cast<To>(dt),   static_cast<To>(xi_h),      static_cast<To>(xi_r),   static_cast<To>(forgetting),
+            static_cast<To>(lop0), static_cast<To>(alpha_max), static_cast<To>(epsilon)};
+  }
+
   void validate() const {
     if (!(dt > 0)) throw std::invalid_argument("mtdpc: dt must be > 0");
     if (!(xi_h >= 0)) throw std::invalid_argument("mtdpc: xi_h (EoP) must be >= 0");

@@ -21,25 +21,23 @@
 #include <string_view>
 #include <vector>
 
+#include "phaselead/detail/enum_names.hpp"
+
 namespace phaselead {
 
 enum class RealtimePolicy { require, best_effort, off };
 
-/// Parses "require" | "best-effort" (or "best_effort") | "off".
+inline constexpr detail::EnumNames<RealtimePolicy, 3> kRealtimePolicyNames{{
+    {RealtimePolicy::require, "require"},
+    {RealtimePolicy::best_effort, "best-effort"},
+    {RealtimePolicy::off, "off"},
+}};
+
+/// Parses "require" | "best-effort" | "off".
 inline std::optional<RealtimePolicy> parse_realtime_policy(std::string_view s) noexcept {
-  if (s == "require") return RealtimePolicy::require;
-  if (s == "best-effort" || s == "best_effort") return RealtimePolicy::best_effort;
-  if (s == "off") return RealtimePolicy::off;
-  return std::nullopt;
+  return detail::value_named(kRealtimePolicyNames, s);
 }
-inline const char* to_string(RealtimePolicy p) noexcept {
-  switch (p) {
-    case RealtimePolicy::require: return "require";
-    case RealtimePolicy::best_effort: return "best-effort";
-    case RealtimePolicy::off: return "off";
-  }
-  return "?";
-}
+inline const char* to_string(RealtimePolicy p) noexcept { return detail::name_of(kRealtimePolicyNames, p); }
 
 struct RealtimeParams {
   RealtimePolicy policy{RealtimePolicy::best_effort};

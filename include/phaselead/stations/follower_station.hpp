@@ -20,9 +20,9 @@
 #include <Eigen/Core>
 
 #include "phaselead/devices/device.hpp"
-#include "phaselead/stations/leader_station.hpp"
 #include "phaselead/network/messages.hpp"
 #include "phaselead/core/rbmflc.hpp"
+#include "phaselead/stations/compensator_mode.hpp"
 
 namespace phaselead {
 

@@ -29,25 +29,9 @@
 #include "phaselead/devices/device.hpp"
 #include "phaselead/network/messages.hpp"
 #include "phaselead/passivity/mtdpc.hpp"
+#include "phaselead/stations/compensator_mode.hpp"
 
 namespace phaselead {
-
-enum class CompensatorMode { none, one_port, two_port };
-
-inline const char* to_string(CompensatorMode m) {
-  switch (m) {
-    case CompensatorMode::none: return "none";
-    case CompensatorMode::one_port: return "one_port";
-    case CompensatorMode::two_port: return "two_port";
-  }
-  return "?";
-}
-inline CompensatorMode compensator_mode_from_string(const std::string& s) {
-  if (s == "none" || s == "off") return CompensatorMode::none;
-  if (s == "one_port" || s == "one-port") return CompensatorMode::one_port;
-  if (s == "two_port" || s == "two-port") return CompensatorMode::two_port;
-  throw std::invalid_argument("unknown compensator mode '" + s + "' (none|one_port|two_port)");
-}
 
 struct LeaderStationParams {
   double dt = 1e-3;                 ///< [s] loop period
@@ -107,7 +91,7 @@ class LeaderStation {
     bool stale = false;
   };
 
-  explicit LeaderStation(const LeaderStationParams& p) : p_((p.validate(), p)), pc_(p.mtdpc) {
+  explicit LeaderStation(const LeaderStationParams& p) : p_((p.validate(), p)), pc_(p.mtdpc.template cast<Scalar>()) {
     if (p_.mode == CompensatorMode::one_port) one_.emplace(p_.compensator, Dof);
     if (p_.mode == CompensatorMode::two_port) {
       regen_.emplace(p_.compensator.rbmflc.grid, p_.compensator.xi, Dof, p_.compensator.limits);

@@ -1,0 +1,29 @@
+#pragma once
+// Which delay compensator the MELFC stations run (SPEC §6): none, one-port (decomposer at the
+// leader) or two-port (decomposer at the follower, weights sent). Shared by both stations.
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "phaselead/detail/enum_names.hpp"
+
+namespace phaselead {
+
+enum class CompensatorMode { none, one_port, two_port };
+
+inline constexpr detail::EnumNames<CompensatorMode, 3> kCompensatorModeNames{{
+    {CompensatorMode::none, "none"},
+    {CompensatorMode::one_port, "one_port"},
+    {CompensatorMode::two_port, "two_port"},
+}};
+
+inline const char* to_string(CompensatorMode m) { return detail::name_of(kCompensatorModeNames, m); }
+
+/// Throws std::invalid_argument naming the accepted spellings.
+inline CompensatorMode compensator_mode_from_string(std::string_view s) {
+  if (const auto m = detail::value_named(kCompensatorModeNames, s)) return *m;
+  throw std::invalid_argument("unknown compensator mode '" + std::string(s) + "' (" +
+                              detail::names_list(kCompensatorModeNames) + ")");
+}
+
+}  // namespace phaselead
