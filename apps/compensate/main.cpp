@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config/cli_checks.hpp"
+#include "config/exit_code.hpp"
 #include "config/csv.hpp"
 #include "sim/offline_compensation.hpp"
 #include "config/params_io.hpp"
@@ -161,7 +162,7 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {
     fmt::print(stderr, "phaselead-compensate: error: {}\n", e.what());
-    return 1;
+    return tools::kExitUsage;
   }
-  return 0;
+  return tools::kExitOk;
 }

@@ -270,6 +270,6 @@ int main(int argc, char** argv) {
     return run_pingpong(mode, count, url, pp_prio);
   } catch (const std::exception& e) {
     std::cerr << "phaselead-latency: " << e.what() << "\n";
-    return 1;
+    return kExitUsage;
   }
 }

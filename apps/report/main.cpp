@@ -37,11 +37,11 @@ int main(int argc, char** argv) {
   app.add_option("--channel-prefix", o.prefix, "LCM channel prefix of the recorded run (with --lcm-log)");
   app.add_flag("--compare-sim", compare, "also run phaselead-sim's simulator on the same scenario and seed");
   app.add_option("--tolerance-pct", tol_pct,
-                 "fail (exit 5) if a force-error / activation index differs from the simulator's by more "
+                 "fail (exit 10) if a force-error / activation index differs from the simulator's by more "
                  "than this many percent of the simulator's value")
       ->check(finite_in(0, 1e6));
   app.add_option("--tolerance-pp", tol_pp,
-                 "fail (exit 5) if a before->after % change differs from the simulator's by more than this "
+                 "fail (exit 10) if a before->after % change differs from the simulator's by more than this "
                  "many percentage points")
       ->check(finite_in(0, 1e6));
   app.add_option("--baseline-dir", baseline_dir,
@@ -144,9 +144,13 @@ int main(int argc, char** argv) {
       if (tol_pct >= 0 || tol_pp >= 0)
         fmt::print("tolerance vs simulator (indices within {} %, changes within {} pp): {}\n", tol_pct, tol_pp,
                    fail ? "EXCEEDED" : "ok");
-      if (fail) rc = 5;
+      if (fail) rc = kExitBeyondTolerance;
     }
-    write_json((std::filesystem::path(o.log_dir) / "report.json").string(), j);
+    std::string err;
+    if (!write_json((std::filesystem::path(o.log_dir) / "report.json").string(), j, &err)) {
+      std::cerr << "phaselead-report: " << err << "\n";
+      return kExitWrite;
+    }
     return rc;
   } catch (const std::exception& e) {
     std::cerr << "phaselead-report: " << e.what() << "\n";

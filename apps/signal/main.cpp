@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config/cli_checks.hpp"
+#include "config/exit_code.hpp"
 #include "config/csv.hpp"
 #include "phaselead/sim/reaching_trajectory.hpp"
 #include "phaselead/sim/signal_corpus.hpp"
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
     phaselead::tools::write_csv(output, header, ptrs);
   } catch (const std::exception& e) {
     fmt::print(stderr, "phaselead-signal: error: {}\n", e.what());
-    return 1;
+    return phaselead::tools::kExitUsage;
   }
-  return 0;
+  return phaselead::tools::kExitOk;
 }

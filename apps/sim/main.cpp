@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "config/atomic_write.hpp"
+#include "config/exit_code.hpp"
 #include "config/csv.hpp"
 #include "sim/sim_plot.hpp"
 #include "config/key_ranges.hpp"
@@ -88,11 +89,8 @@ int main(int argc, char** argv) {
     std::cout << "summary: " << jp << (out.csv.empty() ? "" : ", log: " + out.csv) << "\n";
     if (plot) run_plot(plot_run_args(base, out.csv, out.weights_csv, jp, stem + ".png"));
     return 0;
-  } catch (const ToolError& e) {
-    std::cerr << "phaselead-sim: " << e.what() << "\n";
-    return 2;
   } catch (const std::exception& e) {
     std::cerr << "phaselead-sim: " << e.what() << "\n";
-    return 1;
+    return kExitUsage;
   }
 }

@@ -19,8 +19,6 @@ using namespace phaselead::tools;
 
 namespace {
 
-constexpr int kExitInterrupted = 130;
-
 /// --quick: a small study, for the options the command line left at their defaults.
 void apply_quick_defaults(const CLI::App& app, TuneOptions& o) {
   auto defaulted = [&](const char* opt) { return app.count(opt) == 0; };
@@ -66,7 +64,7 @@ int run_stages(TuneContext& c) {
   c.md(st);
   c.finish_summary();
   fmt::print("{}\nwrote {}\n", st, c.path("summary.md").string());
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace
@@ -130,6 +128,6 @@ int main(int argc, char** argv) {
     return run_stages(c);
   } catch (const std::exception& e) {
     fmt::print(stderr, "phaselead-tune: error: {}\n", e.what());
-    return 1;
+    return kExitUsage;
   }
 }

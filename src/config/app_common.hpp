@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "config/exit_code.hpp"
 #include "phaselead/rt/loop_statistics.hpp"
 #include "phaselead/rt/realtime_policy.hpp"
 #include "transport/lcm_comm.hpp"
@@ -65,22 +66,6 @@ nlohmann::json to_json(const ChannelCounters& c);
 /// Writes `j` (pretty) to `path` through a temporary file renamed on success (config/atomic_write.hpp),
 /// creating the directory; returns false with a message on any error (path then untouched).
 bool write_json(const std::string& path, const nlohmann::json& j, std::string* err = nullptr);
-
-/// Exit codes shared by the three processes (phaselead-report uses 5 for "beyond tolerance").
-/// 6-8 mean the run produced no trustworthy result even though nothing crashed.
-enum ExitCode : int {
-  kExitOk = 0,
-  kExitUsage = 1,          ///< bad command line / scenario
-  kExitSafetyAbort = 2,    ///< aborted for safety (stale beyond the abort limit, non-finite state)
-  kExitSession = 3,        ///< peer never appeared / configuration hash mismatch
-  kExitRealtime = 4,       ///< --rt require and a real-time step failed
-  kExitLinkLost = 5,       ///< the peer's data stopped for longer than --link-timeout (7 if it never came)
-  kExitWrite = 6,          ///< a log or statistics file could not be written completely
-  kExitNoData = 7,         ///< the run received no data message from its peer (e.g. no netshim)
-  kExitStale = 8,          ///< input was stale for more than --max-stale-fraction of the ticks
-  kExitSecurity = 9,       ///< security alarm: forged, unauthenticated, replayed or unbound messages were
-                           ///< received (all rejected; counted by reason in the statistics)
-};
 
 /// Sum of security alarms over every checked channel of `comm`, and "reason x N, ..." naming them.
 std::uint64_t security_alarms(const LcmComm& comm, std::string* summary);
