@@ -247,7 +247,7 @@ int main(int argc, char** argv) {
   loop->add_option("--duration", duration, "seconds");
   loop->add_option("--priority", priority, "SCHED_FIFO priority");
   loop->add_option("--cpu", cpu, "pin to CPU");
-  loop->add_option("--rt", rt, "require | best-effort | off");
+  loop->add_option("--rt", rt, "require | best-effort | off")->check(CLI::IsMember({"require", "best-effort", "off"}));
   auto* pp = app.add_subcommand("pingpong", "LCM round trip: raw vs through the comm thread");
   pp->add_option("--mode", mode, "raw | comm")->check(CLI::IsMember({"raw", "comm"}));
   pp->add_option("--count", count, "round trips (one per ms)");

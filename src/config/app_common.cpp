@@ -22,7 +22,7 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--channel-prefix", prefix, "LCM channel name prefix");
   app.add_option("--duration", duration_s, "run length [s] (default: the scenario's)")->check(finite_in(1e-3, 86400));
   app.add_option("--rt", rt, "real-time policy: require | best-effort | off")
-      ->check(CLI::IsMember({"require", "best-effort", "best_effort", "off"}));
+      ->check(CLI::IsMember({"require", "best-effort", "off"}));
   app.add_option("--priority", priority, "SCHED_FIFO priority of the real-time thread")->check(CLI::Range(1, 99));
   app.add_option("--cpu", cpu, "pin the real-time thread to this CPU (-1: no pinning)")->check(finite_in(-1, 4095, true));
   app.add_option("--log-dir", log_dir, "directory for CSV logs and JSON statistics");
