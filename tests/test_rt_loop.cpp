@@ -5,6 +5,7 @@
 #include <atomic>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "alloc_counter.hpp"
 #include "phaselead/rt/loop_statistics.hpp"
@@ -124,6 +125,34 @@ TEST(PeriodicLoop, OverrunSkipsAndCounts) {
   EXPECT_GE(stats->deadline_misses(), 1u);
   EXPECT_GE(stats->missed_periods(), 4u);
   EXPECT_EQ(seen_skip, stats->missed_periods());
+}
+
+// A clock the test drives: sleeping jumps to the deadline, the body advances time by hand.
+struct ManualClock {
+  std::int64_t* now;
+  std::int64_t now_ns() const noexcept { return *now; }
+  void sleep_until_ns(std::int64_t t) const noexcept { if (t > *now) *now = t; }
+};
+
+// Overruns right before the end (the regression: the last late tick was dropped, so a body that
+// replays skipped ticks never saw the final indices and a station logged 593 of 600 rows).
+TEST(PeriodicLoop, EveryIndexBelowMaxTicksReachesTheBodyOnceEvenWhenTheEndOverruns) {
+  for (const std::uint64_t late_tick : {0u, 5u, 17u, 18u, 19u}) {
+    auto stats = std::make_unique<LoopStatistics>(1000);
+    std::atomic<bool> stop{false};
+    std::int64_t now = 0;
+    PeriodicLoop loop({.period_ns = 1000, .start_ns = 1000, .max_ticks = 20});
+    std::vector<int> seen(20, 0);
+    std::uint64_t last = 0;
+    loop.run([&](const TickInfo& t) noexcept {
+      for (std::uint64_t k = t.skipped_before; k > 0; --k) ++seen[t.index - k];
+      ++seen[t.index];
+      last = t.index;
+      if (t.index == late_tick) now += 7'500;  // this tick takes 7.5 periods
+    }, stop, *stats, ManualClock{&now});
+    EXPECT_EQ(last, 19u) << "late tick " << late_tick;
+    for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << "index " << i << ", late tick " << late_tick;
+  }
 }
 
 // The loop machinery itself (sleep, clock reads, statistics) allocates nothing on its thread.

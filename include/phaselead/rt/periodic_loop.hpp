@@ -92,10 +92,16 @@ class PeriodicLoop {
         skipped = static_cast<std::uint64_t>((end - next) / period) + 1;
         next += static_cast<std::int64_t>(skipped) * period;
       }
-      // Periods past max_ticks were never going to run: they are not missed.
+      // Periods past max_ticks were never going to run: they are not missed. The last tick
+      // (index max_ticks - 1) still runs and reports the periods skipped before it, so a body
+      // that replays skipped ticks sees every index below max_ticks exactly once.
       if (params_.max_ticks != 0) {
         const std::uint64_t left = params_.max_ticks > info.index + 1 ? params_.max_ticks - info.index - 1 : 0;
-        if (skipped > left) skipped = left;
+        if (left == 0) {
+          skipped = 0;
+        } else if (skipped > left - 1) {
+          skipped = left - 1;
+        }
       }
       stats.record_deadline(end > deadline + period, skipped);
       deadline = next;
