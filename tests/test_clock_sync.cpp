@@ -237,6 +237,8 @@ TEST(ReferenceClock, LoopSleepsUntilMappedDeadlines) {
   ClockMap m;
   m.set({monotonic_ns(), 3'600'000'000'000, 50e-6});  // reference 1 h ahead, 50 ppm fast
   const ReferenceClock rc{&m};
+  // Taken before the start is chosen: a preemption in between must not shorten the lead.
+  const std::int64_t local_start = monotonic_ns();
   PeriodicLoopParams lp;
   lp.period_ns = 1'000'000;
   lp.start_ns = rc.now_ns() + 2'000'000;
@@ -247,7 +249,6 @@ TEST(ReferenceClock, LoopSleepsUntilMappedDeadlines) {
   std::int64_t deadlines[5]{}, wakes[5]{};
   bool ran[5]{};
   std::uint64_t n = 0;
-  const std::int64_t local_start = monotonic_ns();
   PeriodicLoop(lp).run([&](const TickInfo& ti) noexcept {
     if (ti.index < 5) { deadlines[ti.index] = ti.deadline_ns; wakes[ti.index] = ti.wake_ns; ran[ti.index] = true; }
     ++n;

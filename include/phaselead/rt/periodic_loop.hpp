@@ -100,7 +100,8 @@ class PeriodicLoop {
         if (left == 0) {
           skipped = 0;
         } else if (skipped > left - 1) {
-          skipped = left - 1;
+          skipped = left - 1;  // the last tick runs late, on its own deadline
+          next = deadline + static_cast<std::int64_t>(1 + skipped) * period;
         }
       }
       stats.record_deadline(end > deadline + period, skipped);
