@@ -108,25 +108,6 @@ TEST(PeriodicLoop, TickIndicesAndStop) {
   EXPECT_EQ(calls + stats->missed_periods(), 50u);
 }
 
-TEST(PeriodicLoop, OverrunSkipsAndCounts) {
-  auto stats = std::make_unique<LoopStatistics>(100'000);
-  std::atomic<bool> stop{false};
-  PeriodicLoop loop({.period_ns = 100'000, .start_ns = 0, .max_ticks = 0});
-  int n = 0;
-  std::uint64_t seen_skip = 0;
-  loop.run([&](const TickInfo& t) noexcept {
-    seen_skip += t.skipped_before;
-    if (n == 2) {  // burn ~5 periods
-      const auto until = monotonic_ns() + 500'000;
-      while (monotonic_ns() < until) {}
-    }
-    if (++n == 10) stop = true;
-  }, stop, *stats);
-  EXPECT_GE(stats->deadline_misses(), 1u);
-  EXPECT_GE(stats->missed_periods(), 4u);
-  EXPECT_EQ(seen_skip, stats->missed_periods());
-}
-
 // A clock the test drives: sleeping jumps to the deadline, the body advances time by hand.
 struct ManualClock {
   std::int64_t* now;
@@ -153,6 +134,24 @@ TEST(PeriodicLoop, EveryIndexBelowMaxTicksReachesTheBodyOnceEvenWhenTheEndOverru
     EXPECT_EQ(last, 19u) << "late tick " << late_tick;
     for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << "index " << i << ", late tick " << late_tick;
   }
+}
+
+TEST(PeriodicLoop, OverrunSkipsAndCounts) {
+  // On the manual clock (below) so a loaded machine cannot add overruns of its own.
+  auto stats = std::make_unique<LoopStatistics>(100'000);
+  std::atomic<bool> stop{false};
+  std::int64_t now = 0;
+  PeriodicLoop loop({.period_ns = 100'000, .start_ns = 100'000, .max_ticks = 0});
+  int n = 0;
+  std::uint64_t seen_skip = 0;
+  loop.run([&](const TickInfo& t) noexcept {
+    seen_skip += t.skipped_before;
+    if (n == 2) now += 550'000;  // this tick takes 5.5 periods: the next 5 are skipped
+    if (++n == 10) stop = true;
+  }, stop, *stats, ManualClock{&now});
+  EXPECT_EQ(stats->deadline_misses(), 1u);
+  EXPECT_EQ(stats->missed_periods(), 5u);
+  EXPECT_EQ(seen_skip, 5u);
 }
 
 // The loop machinery itself (sleep, clock reads, statistics) allocates nothing on its thread.
