@@ -60,5 +60,5 @@ if(PHASELEAD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(PHASELEAD_BUILD_APPS)
-  add_subdirectory(fuzz)  # corpus replay in every build; libFuzzer binaries with the 'fuzz' preset
+  add_subdirectory(tests/fuzz)  # corpus replay in every build; libFuzzer binaries with the 'fuzz' preset
 endif()

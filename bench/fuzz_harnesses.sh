@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Fuzzes every libFuzzer harness (fuzz/) for a set time and reports executions, crashes and
+# Fuzzes every libFuzzer harness (tests/fuzz/) for a set time and reports executions, crashes and
 # sanitizer reports per harness -- the measurement behind "each harness >= 1e6 executions with 0
 # crashes" (not part of ctest). Builds the 'fuzz' preset (clang, ASan + UBSan) into build-fuzz/.
 #   bench/fuzz_harnesses.sh [SECONDS_PER_HARNESS=120] [HARNESS...]
-# Works on a copy of the committed corpus (fuzz/corpus/<name>); crash inputs land in
+# Works on a copy of the committed corpus (tests/fuzz/corpus/<name>); crash inputs land in
 # build-fuzz/fuzz-out/<name>/ and the script exits 1 if any harness crashed or fell short of
 # 1e6 executions.
 set -uo pipefail
@@ -20,10 +20,10 @@ printf '%-16s %8s %12s %10s %8s\n' harness seconds executions exec/s crashes
 for h in "${HARNESSES[@]}"; do
   out="build-fuzz/fuzz-out/$h"
   rm -rf "$out"; mkdir -p "$out/corpus"
-  cp fuzz/corpus/"$h"/* "$out/corpus/"
+  cp tests/fuzz/corpus/"$h"/* "$out/corpus/"
   log="$out/fuzz.log"
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-    "build-fuzz/fuzz/fuzz_$h" "$out/corpus" -max_total_time="$SECS" -rss_limit_mb=2048 -timeout=10 \
+    "build-fuzz/tests/fuzz/fuzz_$h" "$out/corpus" -max_total_time="$SECS" -rss_limit_mb=2048 -timeout=10 \
       -print_final_stats=1 -artifact_prefix="$out/" > "$log" 2>&1
   rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)

@@ -1,6 +1,6 @@
 # Fuzzing (issue 12): one harness per input boundary, a committed seed corpus per harness.
 #  * Every build (any compiler): fuzz_replay_<name> runs the harness once per corpus file; ctest
-#    `fuzz.replay.<name>` replays fuzz/corpus/<name>/ on every run (no clang needed).
+#    `fuzz.replay.<name>` replays tests/fuzz/corpus/<name>/ on every run (no clang needed).
 #  * The `fuzz` preset (clang, -DPHASELEAD_FUZZ=ON, ASan + UBSan): fuzz_<name> are libFuzzer
 #    binaries; bench/fuzz_harnesses.sh fuzzes each for a set time and reports executions/crashes.
 option(PHASELEAD_FUZZ "Build the libFuzzer harnesses (clang; configure with the 'fuzz' preset)" OFF)
