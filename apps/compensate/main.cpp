@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
       ->check(finite_in(-1e12, 1e12));
   app.add_option("--preset", o.preset, std::string("base parameters: ") + tools::preset_names());
   app.add_option("--params", o.params, "TOML parameter file with an [rbmflc] table (e.g. from phaselead-tune)");
-  app.add_option("--xi", o.xi, "compensation factor xi (eq. 17), >= 0; default 1.2")->check(finite_in(0, 10));
+  app.add_option("--xi", o.xi, "compensation factor xi (eq. 17), >= 0; default: the preset's or --params file's (the default preset: 1.0; the paper's best: 1.2)")->check(finite_in(0, 10));
   app.add_option("--f-min", o.f_min, "lowest harmonic [Hz], > 0")->check(finite_in(1e-6, 1000));
   app.add_option("--f-max", o.f_max, "highest harmonic [Hz], > f-min")->check(finite_in(1e-6, 1000));
   app.add_option("--df", o.df, "harmonic spacing [Hz], > 0")->check(finite_in(1e-6, 1000));
