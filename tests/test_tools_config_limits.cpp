@@ -12,6 +12,7 @@
 #include "config/input_file.hpp"
 #include "config/key_ranges.hpp"
 #include "config/memory_budget.hpp"
+#include "config/operator_config.hpp"
 #include "config/params_io.hpp"
 #include "config/sim_scenario.hpp"
 
@@ -157,4 +158,26 @@ TEST(ConfigLimits, CliNumbersAreFiniteAndInRange) {
   EXPECT_FALSE(parse({"--x", "0"}));
   EXPECT_FALSE(parse({"--x", "5abc"}));
   EXPECT_TRUE(parse({}));
+}
+
+// The reactive operator's keys are in the documented table (`phaselead-sim --list-keys`) and
+// every numeric one is range-checked with a message that names it.
+TEST(ConfigLimits, OperatorReactionKeysAreDocumentedAndChecked) {
+  int numeric = 0;
+  for (const auto& k : operator_reaction_keys()) {
+    if (k == "model" || k == "task") continue;
+    ++numeric;
+    EXPECT_NO_THROW(key_range("operator", k)) << k << " has no documented range";
+    for (const char* bad : {"nan", "-1e300", "1e300"}) {
+      const std::string s = write_file("op.toml", "[scenario]\nduration_s = 1\n[operator]\nmodel = \"reactive\"\n" + k +
+                                                      " = " + bad + "\n");
+      try {
+        load_scenario(s);
+        ADD_FAILURE() << k << " = " << bad << " was accepted";
+      } catch (const ToolError& e) {
+        EXPECT_NE(std::string(e.what()).find(k), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(numeric, 13);
 }

@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include "config/csv.hpp"
+#include "config/key_ranges.hpp"
 
 namespace phaselead::tools {
 
@@ -22,7 +23,7 @@ void read_operator_reaction(const toml::table* t, const std::string& where, Oper
     if (auto n = t->get(k)) {
       auto v = n->value<double>();
       if (!v) throw ToolError(fmt::format("{}: {} must be a number", where, k));
-      out = *v * scale;
+      out = checked_value(key_range("operator", k), *v, where) * scale;
     }
   };
   auto str = [&](const char* k, std::string& out) {

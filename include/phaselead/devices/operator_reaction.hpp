@@ -57,12 +57,12 @@ struct OperatorReactionParams {
     if (!(reaction_s >= 0 && reaction_s <= 1.0)) bad("reaction_s must be in [0, 1] s");
     if (!(contact_threshold_N > 0)) bad("contact_threshold_N must be > 0");
     if (!(activation_s > 0 && deactivation_s > 0)) bad("activation_s, deactivation_s must be > 0");
-    if (!(force_gain >= 0 && force_gain < 100)) bad("force_gain must be in [0, 100) 1/s");
-    if (!(max_correction_m >= 0 && max_correction_m < 1)) bad("max_correction_m must be in [0, 1) m");
+    if (!(force_gain >= 0 && force_gain <= 100)) bad("force_gain must be in [0, 100] 1/s");
+    if (!(max_correction_m >= 0 && max_correction_m <= 1)) bad("max_correction_m must be in [0, 1] m");
     if (!(wall_stiffness > 0)) bad("wall_stiffness must be > 0");
-    if (!(modulation_N >= 0 && modulation_N < 100 && modulation_hz >= 0 && modulation_hz < 100))
-      bad("modulation_N must be in [0, 100) N, modulation_hz in [0, 100) Hz");
-    if (!(press_speed >= 0 && press_speed < 10)) bad("press_speed must be in [0, 10) m/s");
+    if (!(modulation_N >= 0 && modulation_N <= 100 && modulation_hz >= 0 && modulation_hz <= 100))
+      bad("modulation_N must be in [0, 100] N, modulation_hz in [0, 100] Hz");
+    if (!(press_speed >= 0 && press_speed <= 10)) bad("press_speed must be in [0, 10] m/s");
     if (!(anticipation_s >= 0 && anticipation_s <= 1)) bad("anticipation_s must be in [0, 1] s");
   }
 };
