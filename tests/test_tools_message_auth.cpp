@@ -20,6 +20,7 @@
 #include "transport/session.hpp"
 #include "transport/replay_window.hpp"
 #include "transport/session_key.hpp"
+#include "transport/time_transfer_guard.hpp"
 
 using namespace phaselead;
 using namespace phaselead::tools;
@@ -300,4 +301,43 @@ TEST(SequenceTracker, NamesTheMessagesThatNeverArrived) {
   EXPECT_EQ(t.check(9, 4, 104), Reject::seq_backwards);
   EXPECT_EQ(t.check(10, 0, 200), Reject::accepted);  // a restarted sender: no gap
   EXPECT_EQ(t.last_gap(), 0u);
+}
+
+// TIMESYNC replays (authentic bytes, sent again): one answer per request on both sides.
+TEST(TimeTransferGuard, EachRequestIsAnsweredAndAcceptedAtMostOnce) {
+  PendingTimeRequests pending;
+  EXPECT_EQ(pending.answer(5), PendingTimeRequests::Match::unknown);  // nothing sent yet
+  pending.sent(1000);
+  pending.sent(2000);
+  EXPECT_EQ(pending.answer(2000), PendingTimeRequests::Match::first_answer);
+  EXPECT_EQ(pending.answer(2000), PendingTimeRequests::Match::duplicate);  // a replayed response
+  EXPECT_EQ(pending.answer(1000), PendingTimeRequests::Match::first_answer);  // out of order is fine
+  EXPECT_EQ(pending.answer(1500), PendingTimeRequests::Match::unknown);
+  // After kSlots newer requests the oldest is forgotten: a late answer is unknown, not an alarm.
+  for (int i = 0; i < PendingTimeRequests::kSlots; ++i) pending.sent(10'000 + i);
+  EXPECT_EQ(pending.answer(1000), PendingTimeRequests::Match::unknown);
+  EXPECT_EQ(pending.answer(10'000), PendingTimeRequests::Match::first_answer);
+
+  AnsweredTimeRequests answered;
+  using V = AnsweredTimeRequests::Verdict;
+  EXPECT_EQ(answered.check_and_record(/*follower*/ 11, 0), V::fresh);
+  EXPECT_EQ(answered.check_and_record(11, 1), V::fresh);
+  EXPECT_EQ(answered.check_and_record(11, 1), V::replayed);
+  EXPECT_EQ(answered.check_and_record(/*netshim*/ 22, 1), V::fresh);  // per requester
+  EXPECT_EQ(answered.check_and_record(22, -1), V::replayed);
+  // More requesters than slots: the least recently seen is evicted, the others keep their window.
+  for (int r = 0; r < AnsweredTimeRequests::kRequesters; ++r) EXPECT_EQ(answered.check_and_record(100 + r, 0), V::fresh);
+  EXPECT_EQ(answered.check_and_record(100 + AnsweredTimeRequests::kRequesters - 1, 0), V::replayed);
+}
+
+TEST(TimeTransferGuard, NoAllocation) {
+  PendingTimeRequests pending;
+  AnsweredTimeRequests answered;
+  phaselead::testing::AllocationCounter count;
+  for (int i = 0; i < 1000; ++i) {
+    pending.sent(i);
+    (void)pending.answer(i);
+    (void)answered.check_and_record(i % 3, i);
+  }
+  EXPECT_EQ(count.count(), 0);
 }

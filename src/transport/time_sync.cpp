@@ -46,6 +46,10 @@ void TimeSync::request() {
   m.responder_instance_id = 0;
   m.t2 = m.t3 = 0;
   m.t1 = monotonic_ns();
+  {
+    std::lock_guard lk(mu_);
+    pending_.sent(m.t1);
+  }
   comm_.publish(comm_.channel("TIMESYNC"), m);
 }
 
@@ -55,6 +59,11 @@ Reject TimeSync::on_message(const void* data, int size) {
   if (m.decode(data, 0, size) != size) return Reject::decode_failed;
   if (m.config_hash != hash_) return Reject::wrong_hash;
   if (reference_ && m.kind == Msg::KIND_REQUEST && m.requester_instance_id != instance_) {
+    {
+      std::lock_guard lk(mu_);
+      if (answered_requests_.check_and_record(m.requester_instance_id, m.seq) != AnsweredTimeRequests::Verdict::fresh)
+        return Reject::replayed;
+    }
     Msg r = m;
     r.kind = Msg::KIND_RESPONSE;
     r.responder_instance_id = instance_;
@@ -70,6 +79,11 @@ Reject TimeSync::on_message(const void* data, int size) {
     return Reject::accepted;  // others' requests and answers: not for us
   const TimeTransferSample s{m.t1, m.t2, m.t3, arrival};
   std::lock_guard lk(mu_);
+  switch (pending_.answer(m.t1)) {
+    case PendingTimeRequests::Match::duplicate: return Reject::replayed;  // a second answer to one request
+    case PendingTimeRequests::Match::unknown: return Reject::accepted;    // not (or no longer) ours: ignored
+    case PendingTimeRequests::Match::first_answer: break;
+  }
   ++responses_;
   // A t1 we cannot have sent (in the future, or older than the longest round trip accepted) is
   // not ours: the filter's ordering and RTT checks reject it.

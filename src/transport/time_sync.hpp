@@ -18,6 +18,7 @@
 #include "phaselead/network/clock_map.hpp"
 #include "phaselead/network/clock_offset_filter.hpp"
 #include "transport/lcm_comm.hpp"
+#include "transport/time_transfer_guard.hpp"
 
 namespace phaselead::tools {
 
@@ -64,6 +65,8 @@ class TimeSync {
   ClockMap map_;
   mutable std::mutex mu_;
   ClockOffsetFilter filter_;
+  PendingTimeRequests pending_;     // requester: one answer per request
+  AnsweredTimeRequests answered_requests_;  // reference: one answer per request seq
   std::int64_t seq_{0}, last_request_ns_{0};
   std::uint64_t requests_{0}, responses_{0}, answered_{0};
 };
