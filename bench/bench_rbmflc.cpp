@@ -29,12 +29,12 @@ void report_allocs(benchmark::State& state, std::int64_t allocs) {
 }
 
 // Steady-state update cost: warmed past the start-up transient of the fast modes.
-template <typename Scalar, int L, int Dof, GainUpdate Mode>
+template <typename Scalar, int Dof, int L, GainUpdate Mode>
 void BM_Update(benchmark::State& state) {
   RbmflcParams p = RbmflcParams::hand();
   p.grid = {0.1, 0.1 * L, 0.1};
   p.update = Mode;
-  Rbmflc<Scalar, L, Dof> f(p);
+  Rbmflc<Scalar, Dof, L> f(p);
   const auto y = signal(20000);
   Eigen::Matrix<Scalar, Dof, 1> d;
   std::int64_t n = 0;
@@ -54,25 +54,25 @@ void BM_Update(benchmark::State& state) {
   state.counters["steady"] = f.gains().steady() ? 1 : 0;
 }
 
-#define PL_UPDATE(S, L, D, M) BENCHMARK_TEMPLATE(BM_Update, S, L, D, GainUpdate::M)
-#define PL_UPDATE_ALL_MODES(S, L, D) \
-  PL_UPDATE(S, L, D, kReference);    \
-  PL_UPDATE(S, L, D, kRecursive);    \
-  PL_UPDATE(S, L, D, kRotating);     \
-  PL_UPDATE(S, L, D, kPeriodicTable)
+#define PL_UPDATE(S, D, L, M) BENCHMARK_TEMPLATE(BM_Update, S, D, L, GainUpdate::M)
+#define PL_UPDATE_ALL_MODES(S, D, L) \
+  PL_UPDATE(S, D, L, kReference);    \
+  PL_UPDATE(S, D, L, kRecursive);    \
+  PL_UPDATE(S, D, L, kRotating);     \
+  PL_UPDATE(S, D, L, kPeriodicTable)
 
-PL_UPDATE_ALL_MODES(double, 10, 1);
-PL_UPDATE_ALL_MODES(double, 20, 1);
-PL_UPDATE_ALL_MODES(double, 30, 1);
-PL_UPDATE_ALL_MODES(double, 50, 1);
-PL_UPDATE_ALL_MODES(double, 30, 3);
-PL_UPDATE_ALL_MODES(float, 30, 1);
-PL_UPDATE_ALL_MODES(float, 30, 3);
+PL_UPDATE_ALL_MODES(double, 1, 10);
+PL_UPDATE_ALL_MODES(double, 1, 20);
+PL_UPDATE_ALL_MODES(double, 1, 30);
+PL_UPDATE_ALL_MODES(double, 1, 50);
+PL_UPDATE_ALL_MODES(double, 3, 30);
+PL_UPDATE_ALL_MODES(float, 1, 30);
+PL_UPDATE_ALL_MODES(float, 3, 30);
 
 template <typename Scalar, int L>
 void BM_RegeneratorOutput(benchmark::State& state) {
   HarmonicGrid g{0.1, 0.1 * L, 0.1};
-  TwoPortRegenerator<Scalar, L> regen(g, 1.0);
+  TwoPortRegenerator<Scalar, 1, L> regen(g, 1.0);
   Eigen::Matrix<Scalar, 2 * L + 1, 1> w = Eigen::Matrix<Scalar, 2 * L + 1, 1>::Random();
   regen.receive(w, 0.0);
   Eigen::Matrix<Scalar, 1, 1> out;
@@ -118,13 +118,13 @@ void BM_Predictor_Kalman(benchmark::State& s) {
   run_predictor(s, p);
 }
 void BM_Predictor_Lms(benchmark::State& s) {
-  LmsBmflc<double, 30> p(LmsBmflcParams{});
+  LmsBmflc<double, 1, 30> p(LmsBmflcParams{});
   run_predictor(s, p);
 }
 void BM_Predictor_OnePortRotating(benchmark::State& s) {
   CompensatorParams c;
   c.rbmflc = RbmflcParams::hand();  // L = 30
-  OnePortCompensator<double, 30> p(c);
+  OnePortCompensator<double, 1, 30> p(c);
   run_predictor(s, p);
 }
 BENCHMARK(BM_Predictor_None);

@@ -212,14 +212,14 @@ TEST(Metrics, NrmseAndIndices) {
 TEST(Compensators, NoAllocationPerSample) {
   CompensatorParams p;
   p.rbmflc = RbmflcParams::hand();  // L = 30
-  OnePortCompensator<double, 30> one(p);
+  OnePortCompensator<double, 1, 30> one(p);
   OnePortCompensator<double> one_dyn(p);
-  Rbmflc<double, 30> src(p.rbmflc);
-  TwoPortRegenerator<double, 30> regen(p.rbmflc.grid, 1.2);
+  Rbmflc<double, 1, 30> src(p.rbmflc);
+  TwoPortRegenerator<double, 1, 30> regen(p.rbmflc.grid, 1.2);
   NoCompensation<double> none;
   LinearExtrapolation<double> lin(LinearExtrapolationParams{});
   KalmanPredictor<double, 3> kal(KalmanPredictorParams{});
-  LmsBmflc<double, 30> lms(LmsBmflcParams{});
+  LmsBmflc<double, 1, 30> lms(LmsBmflcParams{});
   NrmseAccumulator acc;
   ForceErrorIndex fe;
   ActivationIndex ai;

@@ -97,7 +97,7 @@ TEST(DelayModel, BernoulliAndBurstLossRates) {
   EXPECT_NEAR(losses / double(bursts), 1.0 / 0.3, 0.4);
 }
 
-TEST(DelayModel, TraceInterpolateLoopHoldAndCsv) {
+TEST(DelayModel, TraceInterpolateLoopAndHold) {
   DelayParams p;
   std::vector<std::pair<double, double>> tr{{0.0, 10.0}, {1.0, 30.0}, {2.0, 20.0}};
   DelayModel loop(p, tr);
@@ -110,18 +110,6 @@ TEST(DelayModel, TraceInterpolateLoopHoldAndCsv) {
   DelayModel hold(p, tr);
   EXPECT_NEAR(hold.decide(10.0).delay_s, 0.020, 1e-12);
 
-  const std::string path = ::testing::TempDir() + "trace_test.csv";
-  {
-    std::ofstream o(path);
-    o << "t,delay_ms\n0,5\n1,15\n";
-  }
-  DelayParams c;
-  c.profile = DelayProfile::trace;
-  c.trace_path = path;
-  c.trace_loop = false;
-  DelayModel csv(c);
-  EXPECT_NEAR(csv.decide(0.25).delay_s, 0.0075, 1e-12);
-  std::remove(path.c_str());
 }
 
 TEST(DelayModel, ValidateRejects) {

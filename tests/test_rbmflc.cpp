@@ -134,7 +134,7 @@ TEST(Rbmflc, TableNeedsACommensurateGrid) {
 TEST(Rbmflc, TableIsOnePeriodOfLiteralGains) {
   RbmflcParams p = RbmflcParams::hand();
   p.update = GainUpdate::kPeriodicTable;
-  Rbmflc<double, 30> f(p);
+  Rbmflc<double, 1, 30> f(p);
   auto table = f.gains().table();
   ASSERT_TRUE(table);
   EXPECT_EQ(table->period, 10000);  // 0.1 Hz base at 1 kHz: X(t) repeats every 10 s
@@ -164,11 +164,11 @@ TEST(Rbmflc, RecursiveHandlesIrregularTiming) {
 TEST(Rbmflc, FloatTracksDouble) {
   RbmflcParams p = RbmflcParams::hand();
   p.update = GainUpdate::kReference;
-  Rbmflc<double, 30> d(p);
-  Rbmflc<float, 30> f(p);
+  Rbmflc<double, 1, 30> d(p);
+  Rbmflc<float, 1, 30> f(p);
   RbmflcParams pf = p;
   pf.update = GainUpdate::kRotating;
-  Rbmflc<float, 30> ff(pf);
+  Rbmflc<float, 1, 30> ff(pf);
   const auto y = reaching(41, 10000, 1e-3);
   double worst = 0, worst_fast = 0;
   for (int n = 0; n < 10000; ++n) {
@@ -187,8 +187,8 @@ TEST(Rbmflc, FloatTracksDouble) {
 
 TEST(Rbmflc, ThreeDofEqualsThreeSingleDofRuns) {
   RbmflcParams p = RbmflcParams::hand();
-  Rbmflc<double, 30, 3> three(p);
-  Rbmflc<double, 30, 1> a(p), b(p), c(p);
+  Rbmflc<double, 3, 30> three(p);
+  Rbmflc<double, 1, 30> a(p), b(p), c(p);
   const auto ya = reaching(51, 5000, 1e-3), yb = reaching(52, 5000, 1e-3), yc = reaching(53, 5000, 1e-3);
   Eigen::Vector3d d, est3;
   for (int n = 0; n < 5000; ++n) {
@@ -208,7 +208,7 @@ TEST(Rbmflc, ThreeDofEqualsThreeSingleDofRuns) {
 
 TEST(Rbmflc, DynamicSizesEqualFixedSizes) {
   RbmflcParams p = RbmflcParams::hand();
-  Rbmflc<double, 30, 1> fixed(p);
+  Rbmflc<double, 1, 30> fixed(p);
   Rbmflc<double, Eigen::Dynamic, Eigen::Dynamic> dyn(p, 2);
   const auto y = reaching(61, 4000, 1e-3);
   Eigen::Vector2d d;
@@ -262,15 +262,15 @@ TEST(Rbmflc, NoAllocationAfterConstruction) {
   for (GainUpdate u : {GainUpdate::kReference, GainUpdate::kRecursive, GainUpdate::kRotating, GainUpdate::kPeriodicTable}) {
     RbmflcParams p = RbmflcParams::hand();
     p.update = u;
-    Rbmflc<double, 30> fixed(p);
+    Rbmflc<double, 1, 30> fixed(p);
     Rbmflc<double> dyn(p);
-    Rbmflc<float, 30> flt(p);
+    Rbmflc<float, 1, 30> flt(p);
     expect_steps_do_not_allocate(fixed, 3000);
     expect_steps_do_not_allocate(dyn, 3000);
     expect_steps_do_not_allocate(flt, 3000);
   }
   RbmflcParams p = RbmflcParams::hand();
-  Rbmflc<double, 30, 3> three(p);
+  Rbmflc<double, 3, 30> three(p);
   Rbmflc<double, Eigen::Dynamic, Eigen::Dynamic> batch(p, 4);
   Eigen::Vector3d d3(0.1, 0.2, 0.3), o3;
   Eigen::VectorXd d4 = Eigen::VectorXd::Constant(4, 0.1), o4(4);
@@ -289,7 +289,7 @@ TEST(Rbmflc, TenHourRunMatchesFirstMinute) {
   for (GainUpdate u : {GainUpdate::kReference, GainUpdate::kRotating}) {
     RbmflcParams p = RbmflcParams::hand();
     p.update = u;
-    Rbmflc<double, 30> early(p), late(p);
+    Rbmflc<double, 1, 30> early(p), late(p);
     const auto y = reaching(81, 12000, 1e-3);
     double worst = 0.0;
     for (int n = 0; n < 12000; ++n) {
@@ -335,8 +335,8 @@ TEST(Rbmflc, TunedDefaultsFastModesMatchLiteral) {
   for (GainUpdate u : {GainUpdate::kRecursive, GainUpdate::kRotating, GainUpdate::kPeriodicTable}) {
     RbmflcParams p;
     p.update = u;
-    Rbmflc<double, 15> fast(p), lit(pr);
-    Rbmflc<float, 15> flt(p);
+    Rbmflc<double, 1, 15> fast(p), lit(pr);
+    Rbmflc<float, 1, 15> flt(p);
     double worst = 0.0, worst_float = 0.0;
     for (int n = 0; n < 12000; ++n) {
       const double t = n * 1e-3;

@@ -1,10 +1,13 @@
 // phaselead-sim scenario loading and runs (short durations).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 
 #include "config/csv.hpp"
 #include "config/delay_config.hpp"
+#include "config/delay_trace_csv.hpp"
+#include "expect_throw_message.hpp"
 #include "sim/sim_runner.hpp"
 #include "config/sim_scenario.hpp"
 
@@ -101,4 +104,33 @@ TEST(ToolsSim, DelayConfigRoundTrip) {
   toml::table bad;
   bad.insert("profil", "constant");
   EXPECT_THROW(delay_params_from_toml(bad), std::invalid_argument);
+}
+
+// The tools read a trace file (header, '#' comments) into DelayParams::trace; the library model
+// replays it; a relative path resolves against the scenario's folder; a bad row names its line.
+TEST(ToolsSim, DelayTraceFileLoadsIntoTheModel) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "trace_test.csv";
+  {
+    std::ofstream o(path);
+    o << "t,delay_ms\n# comment\n0,5\n1,15\n";
+  }
+  const auto rows = load_delay_trace_csv(path);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1], (std::pair<double, double>{1.0, 15.0}));
+  toml::table t;
+  t.insert("profile", "trace");
+  t.insert("trace", "trace_test.csv");
+  t.insert("trace_loop", false);
+  const DelayParams c = delay_params_from_toml(t, {}, dir);
+  EXPECT_EQ(c.trace_path, path);
+  EXPECT_EQ(c.trace, rows);
+  DelayModel csv(c);
+  EXPECT_NEAR(csv.decide(0.25).delay_s, 0.0075, 1e-12);
+  {
+    std::ofstream o(path);
+    o << "t,delay_ms\n0,5\n1;x\n";
+  }
+  EXPECT_THROW_MESSAGE(load_delay_trace_csv(path), std::invalid_argument, "bad row 3");
+  std::remove(path.c_str());
 }

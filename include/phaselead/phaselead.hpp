@@ -48,6 +48,7 @@
 #include "phaselead/stations/leader_station.hpp"
 #include "phaselead/stations/follower_station.hpp"
 
+#include "phaselead/sim/bilateral_metrics.hpp"
 #include "phaselead/sim/bilateral_sim.hpp"
 #include "phaselead/sim/contact_metrics.hpp"
 #include "phaselead/sim/metrics.hpp"

@@ -4,6 +4,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "config/delay_trace_csv.hpp"
 #include "config/input_file.hpp"
 #include "config/key_ranges.hpp"
 
@@ -27,6 +28,17 @@ void get(const toml::table& t, const char* key, T& out, const std::string& where
     throw std::invalid_argument(where + ": bad type for '" + key + "'");
   }
 }
+
+// Reads the enum named by t[key] (a string from the enum's name table) into out if present.
+template <class E, std::size_t N>
+void get_enum(const toml::table& t, const char* key, const detail::EnumNames<E, N>& names, E& out,
+              const std::string& where) {
+  std::string s;
+  get(t, key, s, where);
+  if (s.empty()) return;
+  if (const auto v = detail::value_named(names, s)) out = *v;
+  else throw std::invalid_argument(where + ": unknown " + key + " '" + s + "'");
+}
 }  // namespace
 
 DelayParams delay_params_from_toml(const toml::table& t, const DelayParams& defaults,
@@ -40,13 +52,7 @@ DelayParams delay_params_from_toml(const toml::table& t, const DelayParams& defa
       throw std::invalid_argument(where + ": unknown key '" + std::string(k.str()) + "'");
   }
   DelayParams p = defaults;
-  std::string s;
-  s.clear();
-  get(t, "profile", s, where);
-  if (s == "constant") p.profile = DelayProfile::constant;
-  else if (s == "triangular") p.profile = DelayProfile::triangular;
-  else if (s == "trace") p.profile = DelayProfile::trace;
-  else if (!s.empty()) throw std::invalid_argument(where + ": unknown profile '" + s + "'");
+  get_enum(t, "profile", kDelayProfileNames, p.profile, where);
   get(t, "constant_ms", p.constant_ms, where);
   get(t, "tri_min_ms", p.tri_min_ms, where);
   get(t, "tri_max_ms", p.tri_max_ms, where);
@@ -59,21 +65,12 @@ DelayParams delay_params_from_toml(const toml::table& t, const DelayParams& defa
     if (tp.is_relative()) tp = std::filesystem::path(base_dir) / tp;
     p.trace_path = tp.string();
     check_input_file(p.trace_path, kMaxTraceBytes, where + " trace");
+    p.trace = load_delay_trace_csv(p.trace_path);
   }
   get(t, "trace_loop", p.trace_loop, where);
-  s.clear();
-  get(t, "jitter", s, where);
-  if (s == "none") p.jitter = JitterKind::none;
-  else if (s == "uniform") p.jitter = JitterKind::uniform;
-  else if (s == "gaussian") p.jitter = JitterKind::gaussian;
-  else if (!s.empty()) throw std::invalid_argument(where + ": unknown jitter '" + s + "'");
+  get_enum(t, "jitter", kJitterKindNames, p.jitter, where);
   get(t, "jitter_ms", p.jitter_ms, where);
-  s.clear();
-  get(t, "loss", s, where);
-  if (s == "none") p.loss = LossKind::none;
-  else if (s == "bernoulli") p.loss = LossKind::bernoulli;
-  else if (s == "gilbert_elliott") p.loss = LossKind::gilbert_elliott;
-  else if (!s.empty()) throw std::invalid_argument(where + ": unknown loss '" + s + "'");
+  get_enum(t, "loss", kLossKindNames, p.loss, where);
   get(t, "loss_prob", p.loss_prob, where);
   get(t, "ge_p_good_to_bad", p.ge_p_good_to_bad, where);
   get(t, "ge_p_bad_to_good", p.ge_p_bad_to_good, where);
@@ -91,11 +88,8 @@ DelayParams delay_params_from_toml(const toml::table& t, const DelayParams& defa
 }
 
 toml::table delay_params_to_toml(const DelayParams& p) {
-  static const char* prof[] = {"constant", "triangular", "trace"};
-  static const char* jit[] = {"none", "uniform", "gaussian"};
-  static const char* loss[] = {"none", "bernoulli", "gilbert_elliott"};
   toml::table t;
-  t.insert("profile", prof[static_cast<int>(p.profile)]);
+  t.insert("profile", to_string(p.profile));
   t.insert("constant_ms", p.constant_ms);
   t.insert("tri_min_ms", p.tri_min_ms);
   t.insert("tri_max_ms", p.tri_max_ms);
@@ -103,9 +97,9 @@ toml::table delay_params_to_toml(const DelayParams& p) {
   t.insert("tri_phase", p.tri_phase);
   if (!p.trace_path.empty()) t.insert("trace", p.trace_path);
   t.insert("trace_loop", p.trace_loop);
-  t.insert("jitter", jit[static_cast<int>(p.jitter)]);
+  t.insert("jitter", to_string(p.jitter));
   t.insert("jitter_ms", p.jitter_ms);
-  t.insert("loss", loss[static_cast<int>(p.loss)]);
+  t.insert("loss", to_string(p.loss));
   t.insert("loss_prob", p.loss_prob);
   t.insert("ge_p_good_to_bad", p.ge_p_good_to_bad);
   t.insert("ge_p_bad_to_good", p.ge_p_bad_to_good);

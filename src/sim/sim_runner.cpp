@@ -150,7 +150,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
                    x.t, x.intention, x.xl, x.vl, x.vl_meas, x.xf, x.vf, x.f_operator, x.f_env, x.f_received,
                    x.f_compensated, x.f_applied, x.alpha, x.energy, x.energy_after, 1e3 * x.delay_l2f,
                    1e3 * x.delay_f2l, x.compensator_on, x.saturated, x.stale_leader, x.stale_follower);
-    const Rbmflc<double, Eigen::Dynamic, 1>* dec = nullptr;
+    const Rbmflc<double, 1, Eigen::Dynamic>* dec = nullptr;
     if (auto* op = sim.leader_station().one_port()) dec = &op->decomposer();
     else dec = sim.follower_station().decomposer();
     if (out.on_bilateral_tick)
@@ -265,7 +265,7 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
     std::int64_t utime = 0, seq = 0;
   };
   SimulatedChannel<Msg> ch(u.delay, 4096);
-  OnePortCompensator<double, Eigen::Dynamic, 1> comp(u.compensator);
+  OnePortCompensator<double, 1, Eigen::Dynamic> comp(u.compensator);
   SourceTimeError time_error(u.time_error);
   ReachingTrajectory traj(u.signal);
   std::mt19937_64 rng(u.signal.seed * 7919 + 5);

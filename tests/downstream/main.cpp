@@ -6,7 +6,7 @@
 
 int main() {
   phaselead::CompensatorParams p;  // the tuned defaults: 0.1..1.5 Hz grid, L = 15
-  phaselead::OnePortCompensator<double, 15> comp(p);
+  phaselead::OnePortCompensator<double, 1, 15> comp(p);
   Eigen::Matrix<double, 1, 1> y, out;
   double err = 0.0, lag = 0.0;
   for (int n = 100; n < 20000; ++n) {

@@ -162,7 +162,7 @@ struct LmsBmflcParams {
 };
 
 /// Conventional BMFLC with the LMS update, used as a one-port lead unit.
-template <typename Scalar, int L = Eigen::Dynamic, int Dof = 1>
+template <typename Scalar, int Dof = 1, int L = Eigen::Dynamic>
 class LmsBmflc {
  public:
   using Basis = HarmonicBasis<Scalar, L>;

@@ -51,10 +51,10 @@ struct CompensatorParams {
 };
 
 /// One-port lead unit at the receiver.
-template <typename Scalar, int L = Eigen::Dynamic, int Dof = 1>
+template <typename Scalar, int Dof = 1, int L = Eigen::Dynamic>
 class OnePortCompensator {
  public:
-  using Decomposer = Rbmflc<Scalar, L, Dof>;
+  using Decomposer = Rbmflc<Scalar, Dof, L>;
   using Sample = typename Decomposer::Sample;
 
   explicit OnePortCompensator(const CompensatorParams& p, int dof = (Dof == Eigen::Dynamic ? 1 : Dof))
@@ -126,11 +126,11 @@ class OnePortCompensator {
 };
 
 /// Two-port, source side: decomposes the undelayed signal; send weights() with the source time.
-template <typename Scalar, int L = Eigen::Dynamic, int Dof = 1>
-using TwoPortSource = Rbmflc<Scalar, L, Dof>;
+template <typename Scalar, int Dof = 1, int L = Eigen::Dynamic>
+using TwoPortSource = Rbmflc<Scalar, Dof, L>;
 
 /// Two-port, receiver side: regenerates the signal from delayed weights.
-template <typename Scalar, int L = Eigen::Dynamic, int Dof = 1>
+template <typename Scalar, int Dof = 1, int L = Eigen::Dynamic>
 class TwoPortRegenerator {
  public:
   using Basis = HarmonicBasis<Scalar, L>;

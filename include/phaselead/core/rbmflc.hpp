@@ -89,7 +89,7 @@ struct RbmflcParams {
 
 /// Dof signals (columns) decomposed on one shared time base. Dof may be Eigen::Dynamic (e.g. a
 /// tuning batch of many signals): then pass the count to the constructor.
-template <typename Scalar, int L = Eigen::Dynamic, int Dof = 1>
+template <typename Scalar, int Dof = 1, int L = Eigen::Dynamic>
 class Rbmflc {
  public:
   using Gains = GainSequence<Scalar, L>;

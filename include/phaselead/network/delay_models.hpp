@@ -21,26 +21,37 @@
 //                               the delay distribution is skewed upward (head-of-line blocking).
 // Lost messages do not affect the FIFO ordering of the ones that get through.
 //
-// Everything after construction is allocation-free; `decide()` is noexcept. A trace is read
-// from CSV (`t,delay_ms`, optional header, '#' comments) at construction only.
+// Everything after construction is allocation-free; `decide()` is noexcept. A trace is data
+// (rows t [s], delay [ms]) handed over in DelayParams::trace; the tools read it from a CSV file
+// (config/delay_trace_csv.hpp), the library never opens a file.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <fstream>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "phaselead/detail/enum_names.hpp"
 
 namespace phaselead {
 
 enum class DelayProfile { constant, triangular, trace };
 enum class JitterKind { none, uniform, gaussian };
 enum class LossKind { none, bernoulli, gilbert_elliott };
+
+inline constexpr detail::EnumNames<DelayProfile, 3> kDelayProfileNames{{
+    {DelayProfile::constant, "constant"}, {DelayProfile::triangular, "triangular"}, {DelayProfile::trace, "trace"}}};
+inline constexpr detail::EnumNames<JitterKind, 3> kJitterKindNames{{
+    {JitterKind::none, "none"}, {JitterKind::uniform, "uniform"}, {JitterKind::gaussian, "gaussian"}}};
+inline constexpr detail::EnumNames<LossKind, 3> kLossKindNames{{
+    {LossKind::none, "none"}, {LossKind::bernoulli, "bernoulli"}, {LossKind::gilbert_elliott, "gilbert_elliott"}}};
+inline const char* to_string(DelayProfile v) noexcept { return detail::name_of(kDelayProfileNames, v); }
+inline const char* to_string(JitterKind v) noexcept { return detail::name_of(kJitterKindNames, v); }
+inline const char* to_string(LossKind v) noexcept { return detail::name_of(kLossKindNames, v); }
 
 struct DelayDecision {
   double delay_s = 0.0;  ///< [s] one-way delay of this message (meaningless when dropped)
@@ -54,7 +65,8 @@ struct DelayParams {
   double tri_max_ms = 100.0;   ///< [ms] triangular maximum (paper Fig. 19a)
   double tri_freq_hz = 0.5;    ///< [Hz] triangular frequency (paper Fig. 19a)
   double tri_phase = 0.0;      ///< [cycles] phase offset; 0 starts at the minimum, rising
-  std::string trace_path;      ///< CSV `t,delay_ms` for the trace profile
+  std::vector<std::pair<double, double>> trace;  ///< trace profile: rows (t [s], delay [ms])
+  std::string trace_path;      ///< where `trace` came from (echoed in summaries; not read here)
   bool trace_loop = true;      ///< past the end of the trace: loop (true) or hold the last value
 
   JitterKind jitter = JitterKind::none;
@@ -78,7 +90,7 @@ struct DelayParams {
       if (!(tri_min_ms >= 0.0 && tri_max_ms >= tri_min_ms)) bad("need 0 <= tri_min_ms <= tri_max_ms");
       if (!(tri_freq_hz > 0.0)) bad("tri_freq_hz must be > 0");
     }
-    if (profile == DelayProfile::trace && trace_path.empty()) bad("trace profile needs trace_path");
+    if (profile == DelayProfile::trace && trace.empty()) bad("trace profile needs a trace");
     if (!(jitter_ms >= 0.0)) bad("jitter_ms must be >= 0");
     auto prob = [&](double p, const char* m) { if (!(p >= 0.0 && p <= 1.0)) bad(m); };
     prob(loss_prob, "loss_prob must be in [0, 1]");
@@ -90,41 +102,20 @@ struct DelayParams {
   }
 };
 
-/// Reads a delay trace CSV: rows `t_s,delay_ms`; a non-numeric first row is a header.
-inline std::vector<std::pair<double, double>> load_delay_trace_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("delay trace: cannot open '" + path + "'");
-  std::vector<std::pair<double, double>> rows;
-  std::string line;
-  std::size_t lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line[0] == '#') continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream ss(line);
-    double t = 0.0, d = 0.0;
-    if (!(ss >> t >> d)) {
-      if (rows.empty() && lineno == 1) continue;  // header
-      throw std::invalid_argument("delay trace: bad row " + std::to_string(lineno) + " in " + path);
-    }
-    rows.emplace_back(t, d);
-  }
-  return rows;
-}
-
 /// One direction of the network. Deterministic for a given seed and call sequence.
 class DelayModel {
  public:
   explicit DelayModel(const DelayParams& p = {}) : p_(p), rng_(p.seed) {
     p_.validate();
-    if (p_.profile == DelayProfile::trace) set_trace(load_delay_trace_csv(p_.trace_path));
+    if (p_.profile == DelayProfile::trace) set_trace(p_.trace);
   }
   /// Trace given in memory (t [s], delay [ms]), e.g. from a test; the profile becomes `trace`.
   DelayModel(const DelayParams& p, std::vector<std::pair<double, double>> trace) : p_(p), rng_(p.seed) {
     p_.profile = DelayProfile::trace;
-    p_.trace_path = "<memory>";
+    p_.trace = std::move(trace);
+    if (p_.trace_path.empty()) p_.trace_path = "<memory>";
     p_.validate();
-    set_trace(std::move(trace));
+    set_trace(p_.trace);
   }
 
   /// Delay and loss for a message sent at `send_time_s` (non-decreasing across calls for FIFO).

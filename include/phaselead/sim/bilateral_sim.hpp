@@ -23,7 +23,7 @@
 #include "phaselead/stations/follower_station.hpp"
 #include "phaselead/devices/human_operator.hpp"
 #include "phaselead/stations/leader_station.hpp"
-#include "phaselead/sim/metrics.hpp"
+#include "phaselead/sim/bilateral_metrics.hpp"
 #include "phaselead/devices/simulated_device.hpp"
 #include "phaselead/devices/viscoelastic_wall.hpp"
 
@@ -74,26 +74,6 @@ struct BilateralSimConfig {
     follower_to_leader.validate();
     follower_clock_error.validate();
   }
-};
-
-/// One logged tick, projected on the reaching axis (scalars; the full vectors are in the
-/// stations' Tick structs).
-struct BilateralSample {
-  double t = 0;
-  double intention = 0;        ///< [m] operator's intended position
-  double xl = 0, vl = 0;       ///< [m, m/s] leader true position / velocity
-  double vl_meas = 0;          ///< [m/s] leader velocity estimate (what M-TDPC sees)
-  double xf = 0, vf = 0;       ///< [m, m/s] follower true position / velocity
-  double f_operator = 0;       ///< [N] arm force on the handle (toward the environment)
-  double f_env = 0;            ///< [N] wall push-back (true)
-  double f_received = 0;       ///< [N] newest raw force at the leader
-  double f_compensated = 0;    ///< [N] compensator output (computed even while off)
-  double f_applied = 0;        ///< [N] feedback after M-TDPC (push-back convention)
-  double alpha = 0;            ///< [N s/m] M-TDPC damping
-  double energy = 0;           ///< [J] LOP before this step's dissipation
-  double energy_after = 0;     ///< [J] LOP after dissipation
-  double delay_l2f = 0, delay_f2l = 0;  ///< [s] age of the newest sample at each receiver
-  bool compensator_on = false, saturated = false, stale_leader = false, stale_follower = false;
 };
 
 template <class Scalar = double, int Dof = 1, int L = Eigen::Dynamic>
@@ -221,87 +201,6 @@ class BilateralSim {
   BilateralSample sample_{};
   FollowerForce oracle_msg_{};
   std::int64_t n_ = 0, steps_ = 0;
-};
-
-/// Summary metrics of a bilateral run (SPEC §4): force error index (eq. 20) and activation index
-/// (eq. 21) overall, in equal windows before / after switch-on, and per second; NRMSE of the
-/// compensated force against the environment force (delayed = raw received); energy balance.
-/// Per-second storage is allocated at construction.
-class BilateralMetrics {
- public:
-  struct Window {
-    double t0 = 0, t1 = 0;
-    ForceErrorIndex force_error;
-    ActivationIndex activation;
-  };
-
-  BilateralMetrics(double duration_s, double switch_on_s, double warmup_s, double dt)
-      : dt_(dt), warmup_(warmup_s), nrmse_(warmup_s) {
-    const double t_on = std::clamp(switch_on_s, 0.0, duration_s);
-    const double w = std::min(t_on - std::min(warmup_s, t_on), duration_s - t_on);
-    before_.t0 = t_on - w;
-    before_.t1 = t_on;
-    after_.t0 = t_on;
-    after_.t1 = t_on + w;
-    overall_.t0 = 0;
-    overall_.t1 = duration_s + dt;
-    const auto secs = static_cast<std::size_t>(std::ceil(duration_s + dt));
-    fe_sec_.assign(secs, 0.0);
-    act_sec_.assign(secs, 0.0);
-  }
-
-  void add(const BilateralSample& s) noexcept {
-    const double e = s.f_applied - s.f_env;
-    auto in = [&](const Window& w) { return s.t >= w.t0 - 1e-9 && s.t < w.t1 - 1e-9; };
-    for (Window* w : {&overall_, &before_, &after_}) {
-      if (in(*w)) {
-        w->force_error.add(s.f_applied, s.f_env, dt_);
-        w->activation.add(s.alpha, dt_);
-      }
-    }
-    const auto k = static_cast<std::size_t>(std::max(0.0, std::floor(s.t + 1e-9)));
-    if (k < fe_sec_.size()) {
-      fe_sec_[k] += e * e * dt_;
-      act_sec_[k] += s.alpha * s.alpha * dt_;
-    }
-    nrmse_.add(s.t, s.f_env, s.f_compensated, s.f_received);
-    e_operator_ += dt_ * s.f_applied * s.vl;
-    e_env_ += dt_ * s.f_env * s.vf;
-    if (s.saturated) ++saturations_;
-    min_energy_after_ = std::min(min_energy_after_, s.energy_after);
-    max_abs_x_ = std::max({max_abs_x_, std::abs(s.xl), std::abs(s.xf)});
-    max_abs_f_ = std::max({max_abs_f_, std::abs(s.f_applied), std::abs(s.f_env)});
-    if (!std::isfinite(s.xl) || !std::isfinite(s.xf) || !std::isfinite(s.f_applied)) finite_ = false;
-  }
-
-  [[nodiscard]] const Window& overall() const noexcept { return overall_; }
-  [[nodiscard]] const Window& before() const noexcept { return before_; }
-  [[nodiscard]] const Window& after() const noexcept { return after_; }
-  /// sqrt(∫ e² dt) over each second.
-  [[nodiscard]] std::vector<double> force_error_per_second() const {
-    std::vector<double> r(fe_sec_.size());
-    for (std::size_t i = 0; i < r.size(); ++i) r[i] = std::sqrt(fe_sec_[i]);
-    return r;
-  }
-  [[nodiscard]] const std::vector<double>& activation_per_second() const noexcept { return act_sec_; }
-  [[nodiscard]] const NrmseAccumulator& nrmse() const noexcept { return nrmse_; }
-  [[nodiscard]] double operator_energy() const noexcept { return e_operator_; }  ///< [J] into the leader port
-  [[nodiscard]] double environment_energy() const noexcept { return e_env_; }     ///< [J] into the wall
-  [[nodiscard]] std::uint64_t saturations() const noexcept { return saturations_; }
-  [[nodiscard]] double min_energy_after() const noexcept { return min_energy_after_; }
-  [[nodiscard]] double max_abs_position() const noexcept { return max_abs_x_; }
-  [[nodiscard]] double max_abs_force() const noexcept { return max_abs_f_; }
-  [[nodiscard]] bool finite() const noexcept { return finite_; }
-  [[nodiscard]] double warmup() const noexcept { return warmup_; }
-
- private:
-  double dt_, warmup_;
-  Window overall_, before_, after_;
-  std::vector<double> fe_sec_, act_sec_;
-  NrmseAccumulator nrmse_;
-  double e_operator_ = 0, e_env_ = 0, min_energy_after_ = 0, max_abs_x_ = 0, max_abs_f_ = 0;
-  std::uint64_t saturations_ = 0;
-  bool finite_ = true;
 };
 
 }  // namespace phaselead

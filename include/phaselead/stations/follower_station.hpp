@@ -56,7 +56,7 @@ template <class Scalar, int Dof, int L = Eigen::Dynamic>
 class FollowerStation {
  public:
   using V = Eigen::Matrix<Scalar, Dof, 1>;
-  using Decomposer = Rbmflc<Scalar, L, Dof>;
+  using Decomposer = Rbmflc<Scalar, Dof, L>;
   static_assert(Dof >= 1 && Dof <= kMsgMaxDof, "FollowerStation: 1 <= Dof <= kMsgMaxDof");
 
   struct Tick {

@@ -73,8 +73,8 @@ template <class Scalar, int Dof, int L = Eigen::Dynamic>
 class LeaderStation {
  public:
   using V = Eigen::Matrix<Scalar, Dof, 1>;
-  using OnePort = OnePortCompensator<Scalar, L, Dof>;
-  using Regenerator = TwoPortRegenerator<Scalar, L, Dof>;
+  using OnePort = OnePortCompensator<Scalar, Dof, L>;
+  using Regenerator = TwoPortRegenerator<Scalar, Dof, L>;
   static_assert(Dof >= 1 && Dof <= kMsgMaxDof, "LeaderStation: 1 <= Dof <= kMsgMaxDof");
 
   struct Tick {
