@@ -6,23 +6,13 @@
 // 5 link lost (the peer's data stopped for longer than --link-timeout), 6 a log could not be
 // written, 7 no data received, 8 stale beyond --max-stale-fraction,
 // 9 security alarm (forged / unauthenticated / replayed / unbound messages were rejected).
-#include "config/cli_checks.hpp"
 #include "station/station_process.hpp"
 
 int main(int argc, char** argv) {
   using namespace phaselead::tools;
   CLI::App app{"phaselead-follower: follower station (HD2 + wall + PD/ELFC + two-port decomposer) over LCM at 1 kHz"};
   StationOptions opt;
-  opt.common.add_to(app);
-  opt.common.add_auth_to(app);
-  app.add_option("--phase-offset-us", opt.phase_offset_us, "loop phase after each tick boundary [us]")
-      ->check(finite_in(0, 900));
-  app.add_option("--max-stale-fraction", opt.max_stale_fraction,
-                 "exit 8 when the peer's input was stale for more than this fraction of the ticks")
-      ->check(finite_in(0, 1));
-  app.add_option("--link-timeout", opt.link_timeout_s,
-                 "stop when the peer's data stays away this many seconds (0: never): exit 5, or 7 if none ever came")
-      ->check(finite_in(0, 3600));
+  add_station_options(app, StationRole::follower, opt);
   CLI11_PARSE(app, argc, argv);
   return run_station_process(StationRole::follower, opt);
 }

@@ -58,27 +58,20 @@ using Source = TwoPortSource<double>;
 using Regenerator = TwoPortRegenerator<double>;
 using Adaptive = AdaptiveCompensator<double>;
 
-}  // namespace
+// The receiver-side compensators (one-port unit, adaptive) share this interface.
+template <class C>
+std::unique_ptr<C> with_safe_value(std::unique_ptr<C> c, double safe_value) {
+  Eigen::Matrix<double, 1, 1> s;
+  s[0] = finite(safe_value, "safe_value");
+  c->set_safe_value(s);
+  return c;
+}
 
-void register_streaming(py::module_& m) {
-  const char* params_doc = "dt: the source sample period [s] (memory forms, decimation); params: an [rbmflc] "
-                           "TOML file; keywords: its [rbmflc] keys (as compensate()).";
-  py::class_<OnePort>(m, "OnePortCompensator",
-                      "One-port lead unit at the receiver (eq. 8, 17): decomposes the received samples on their "
-                      "source times and outputs W^T X(t_s + xi (t - t_s)).")
-      .def(py::init([](double dt, const std::optional<std::string>& params, double safe_value, const py::kwargs& kw) {
-             auto c = std::make_unique<OnePort>(one_port_params(dt, params, kw));
-             Eigen::Matrix<double, 1, 1> s;
-             s[0] = finite(safe_value, "safe_value");
-             c->set_safe_value(s);
-             return c;
-           }),
-           py::kw_only(), py::arg("dt") = 1e-3, py::arg("params") = py::none(), py::arg("safe_value") = 0.0,
-           (std::string(params_doc) + " Also delay_estimate = \"measured\" | \"configured\" | \"filtered\" and "
-                                      "configured_delay_ms ([compensator] keys); safe_value: output before the "
-                                      "first sample.").c_str())
+template <class C>
+py::class_<C>& def_receiver(py::class_<C>& cls) {
+  return cls
       .def("receive",
-           [](OnePort& c, double y, double t_source, std::int64_t n_source, double t_arrival) {
+           [](C& c, double y, double t_source, std::int64_t n_source, double t_arrival) {
              Eigen::Matrix<double, 1, 1> v;
              v[0] = finite(y, "y");
              c.receive(v, finite(t_source, "t_source"), n_source, finite(t_arrival, "t_arrival"));
@@ -86,19 +79,37 @@ void register_streaming(py::module_& m) {
            py::arg("y"), py::arg("t_source"), py::arg("n_source"), py::arg("t_arrival"),
            "A sample y taken at source time t_source (source sample index n_source) arrived at t_arrival.")
       .def("output",
-           [](const OnePort& c, double t) {
+           [](const C& c, double t) {
              Eigen::Matrix<double, 1, 1> out;
              c.output(finite(t, "t"), out);
              return out[0];
            },
-           py::arg("t"), "The compensated value at receiver time t.")
+           py::arg("t"), "The compensated value at receiver time t.");
+}
+
+}  // namespace
+
+void register_streaming(py::module_& m) {
+  const char* params_doc = "dt: the source sample period [s] (memory forms, decimation); params: an [rbmflc] "
+                           "TOML file; keywords: its [rbmflc] keys (as compensate()).";
+  auto one_port = py::class_<OnePort>(m, "OnePortCompensator",
+                      "One-port lead unit at the receiver (eq. 8, 17): decomposes the received samples on their "
+                      "source times and outputs W^T X(t_s + xi (t - t_s)).")
+      .def(py::init([](double dt, const std::optional<std::string>& params, double safe_value, const py::kwargs& kw) {
+             return with_safe_value(std::make_unique<OnePort>(one_port_params(dt, params, kw)), safe_value);
+           }),
+           py::kw_only(), py::arg("dt") = 1e-3, py::arg("params") = py::none(), py::arg("safe_value") = 0.0,
+           (std::string(params_doc) + " Also delay_estimate = \"measured\" | \"configured\" | \"filtered\" and "
+                                      "configured_delay_ms ([compensator] keys); safe_value: output before the "
+                                      "first sample.").c_str());
+  def_receiver(one_port)
       .def("kernel_time", &OnePort::kernel_time, py::arg("t"))
       .def("reset", &OnePort::reset)
       .def_property_readonly("received", &OnePort::received)
       .def_property_readonly("weights", [](const OnePort& c) { return column(c.decomposer().weights()); })
       .def_property_readonly("xi", [](const OnePort& c) { return c.params().xi; });
 
-  py::class_<Adaptive>(m, "AdaptiveCompensator",
+  auto adaptive = py::class_<Adaptive>(m, "AdaptiveCompensator",
                        "The self-adapting default (phaselead-compensate --predictor adaptive): a bank of predictors "
                        "mixed by their realised errors, at the receiver like the one-port unit.")
       .def(py::init([](double dt, double output_min, double output_max, double safe_value) {
@@ -107,31 +118,13 @@ void register_streaming(py::module_& m) {
              a.limits.min = output_min;
              a.limits.max = output_max;
              a.validate();
-             auto c = std::make_unique<Adaptive>(a);
-             Eigen::Matrix<double, 1, 1> s;
-             s[0] = finite(safe_value, "safe_value");
-             c->set_safe_value(s);
-             return c;
+             return with_safe_value(std::make_unique<Adaptive>(a), safe_value);
            }),
            py::kw_only(), py::arg("dt") = 1e-3, py::arg("output_min") = -std::numeric_limits<double>::infinity(),
            py::arg("output_max") = std::numeric_limits<double>::infinity(), py::arg("safe_value") = 0.0,
            "dt: source sample period [s]; output_min/output_max: physical output limits; safe_value: output "
-           "before the first sample.")
-      .def("receive",
-           [](Adaptive& c, double y, double t_source, std::int64_t n_source, double t_arrival) {
-             Eigen::Matrix<double, 1, 1> v;
-             v[0] = finite(y, "y");
-             c.receive(v, finite(t_source, "t_source"), n_source, finite(t_arrival, "t_arrival"));
-           },
-           py::arg("y"), py::arg("t_source"), py::arg("n_source"), py::arg("t_arrival"),
-           "A sample y taken at source time t_source (source sample index n_source) arrived at t_arrival.")
-      .def("output",
-           [](const Adaptive& c, double t) {
-             Eigen::Matrix<double, 1, 1> out;
-             c.output(finite(t, "t"), out);
-             return out[0];
-           },
-           py::arg("t"), "The compensated value at receiver time t.")
+           "before the first sample.");
+  def_receiver(adaptive)
       .def("reset", &Adaptive::reset)
       .def_property_readonly("received", &Adaptive::received)
       .def_property_readonly("leader", [](const Adaptive& c) { return c.leader(0); },

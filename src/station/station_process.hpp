@@ -35,6 +35,9 @@ sim::Scenario load_distributed_scenario(const DistributedOptions& o);
 /// hash, value limits; num_weights = the two-port weights per DOF, 0 for one-port).
 ValidationParams validation_for(const BilateralSimConfig& c, std::int64_t hash);
 
+/// The command line of the role's executable: the shared distributed options plus the station's.
+void add_station_options(CLI::App& app, StationRole role, StationOptions& opt);
+
 /// Runs the whole process; returns the exit code (ExitCode): besides the usage / session / RT
 /// codes, kExitWrite when a log could not be written completely (files are written through a
 /// temporary and renamed), kExitNoData without a single accepted data message, kExitStale when

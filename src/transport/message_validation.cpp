@@ -1,6 +1,8 @@
 #include "transport/message_validation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
 #include <vector>
 
@@ -103,38 +105,55 @@ void fill_header(const L& m, std::int64_t now_us, W& out) {
     if (const Reject r_ = (expr); r_ != Reject::accepted) return r_; \
   } while (0)
 
+// One bounded per-DOF vector of a message: its LCM field, its wire twin and the bound on |x|.
+template <class L, class W>
+struct DofVectorField {
+  std::vector<double> L::*lcm;
+  std::array<double, kWireMaxDof> W::*wire;
+  double ValidationParams::*limit;
+};
+
+// The two messages made of per-DOF vectors, field by field, in the order they are checked.
+constexpr DofVectorField<phaselead_lcm::lcmt_leader_state, WireLeaderState> kLeaderStateFields[] = {
+    {&phaselead_lcm::lcmt_leader_state::position, &WireLeaderState::position, &ValidationParams::max_abs_position_m},
+    {&phaselead_lcm::lcmt_leader_state::velocity, &WireLeaderState::velocity, &ValidationParams::max_abs_velocity_mps},
+};
+constexpr DofVectorField<phaselead_lcm::lcmt_follower_force, WireFollowerForce> kFollowerForceFields[] = {
+    {&phaselead_lcm::lcmt_follower_force::force, &WireFollowerForce::force, &ValidationParams::max_abs_force_n},
+    {&phaselead_lcm::lcmt_follower_force::position, &WireFollowerForce::position, &ValidationParams::max_abs_position_m},
+};
+
+// decode -> header -> every field's values -> sequence (last: a rejected message never advances
+// it) -> copy out.
+template <class L, class W, std::size_t N>
+Reject decode_validate_vectors(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
+                               SequenceTracker& seq, W& out, const DofVectorField<L, W> (&fields)[N]) {
+  L m;
+  PHASELEAD_CHECK(decode(data, size, m));
+  PHASELEAD_CHECK(header_checks(m, now_us, p));
+  for (const auto& f : fields) PHASELEAD_CHECK(values(m.*f.lcm, p.*f.limit));
+  PHASELEAD_CHECK(seq.check(m.instance_id, m.seq, m.utime));
+  fill_header(m, now_us, out);
+  for (const auto& f : fields) std::copy_n((m.*f.lcm).begin(), m.num_dof, (out.*f.wire).begin());
+  return Reject::accepted;
+}
+
+template <class W, class L, std::size_t N>
+void vectors_to_lcm(const W& in, const DofVectorField<L, W> (&fields)[N], L& out) {
+  for (const auto& f : fields) (out.*f.lcm).assign((in.*f.wire).begin(), (in.*f.wire).begin() + in.h.num_dof);
+}
+
 }  // namespace
 
 Reject decode_validate(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
                        SequenceTracker& seq, WireLeaderState& out) {
-  phaselead_lcm::lcmt_leader_state m;
-  PHASELEAD_CHECK(decode(data, size, m));
-  PHASELEAD_CHECK(header_checks(m, now_us, p));
-  PHASELEAD_CHECK(values(m.position, p.max_abs_position_m));
-  PHASELEAD_CHECK(values(m.velocity, p.max_abs_velocity_mps));
-  PHASELEAD_CHECK(seq.check(m.instance_id, m.seq, m.utime));
-  fill_header(m, now_us, out);
-  for (int i = 0; i < m.num_dof; ++i) {
-    out.position[i] = m.position[i];
-    out.velocity[i] = m.velocity[i];
-  }
-  return Reject::accepted;
+  return decode_validate_vectors<phaselead_lcm::lcmt_leader_state>(data, size, now_us, p, seq, out, kLeaderStateFields);
 }
 
 Reject decode_validate(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
                        SequenceTracker& seq, WireFollowerForce& out) {
-  phaselead_lcm::lcmt_follower_force m;
-  PHASELEAD_CHECK(decode(data, size, m));
-  PHASELEAD_CHECK(header_checks(m, now_us, p));
-  PHASELEAD_CHECK(values(m.force, p.max_abs_force_n));
-  PHASELEAD_CHECK(values(m.position, p.max_abs_position_m));
-  PHASELEAD_CHECK(seq.check(m.instance_id, m.seq, m.utime));
-  fill_header(m, now_us, out);
-  for (int i = 0; i < m.num_dof; ++i) {
-    out.force[i] = m.force[i];
-    out.position[i] = m.position[i];
-  }
-  return Reject::accepted;
+  return decode_validate_vectors<phaselead_lcm::lcmt_follower_force>(data, size, now_us, p, seq, out,
+                                                                     kFollowerForceFields);
 }
 
 Reject decode_validate(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
@@ -168,13 +187,11 @@ static void header_to_lcm(const W& in, std::int64_t hash, L& out) {
 
 void to_lcm(const WireLeaderState& in, std::int64_t hash, phaselead_lcm::lcmt_leader_state& out) {
   header_to_lcm(in, hash, out);
-  out.position.assign(in.position.begin(), in.position.begin() + in.h.num_dof);
-  out.velocity.assign(in.velocity.begin(), in.velocity.begin() + in.h.num_dof);
+  vectors_to_lcm(in, kLeaderStateFields, out);
 }
 void to_lcm(const WireFollowerForce& in, std::int64_t hash, phaselead_lcm::lcmt_follower_force& out) {
   header_to_lcm(in, hash, out);
-  out.force.assign(in.force.begin(), in.force.begin() + in.h.num_dof);
-  out.position.assign(in.position.begin(), in.position.begin() + in.h.num_dof);
+  vectors_to_lcm(in, kFollowerForceFields, out);
 }
 void to_lcm(const WireFollowerWeights& in, std::int64_t hash, phaselead_lcm::lcmt_follower_weights& out) {
   header_to_lcm(in, hash, out);
