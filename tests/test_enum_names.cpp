@@ -14,6 +14,9 @@ using namespace phaselead;
 TEST(EnumNames, EveryValueRoundTripsThroughItsName) {
   for (const auto& e : kGainUpdateNames) EXPECT_EQ(gain_update_from_string(to_string(e.value)), e.value);
   for (const auto& e : kCompensatorModeNames) EXPECT_EQ(compensator_mode_from_string(to_string(e.value)), e.value);
+  for (const auto& e : kCompensatorPredictorNames)
+    EXPECT_EQ(compensator_predictor_from_string(to_string(e.value)), e.value);
+  EXPECT_THROW(compensator_predictor_from_string("kalman"), std::invalid_argument);
   for (const auto& e : kRealtimePolicyNames) EXPECT_EQ(parse_realtime_policy(to_string(e.value)), e.value);
   EXPECT_STREQ(to_string(GainUpdate::kPeriodicTable), "table");
   EXPECT_STREQ(to_string(CompensatorMode::two_port), "two_port");

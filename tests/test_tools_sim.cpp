@@ -7,6 +7,7 @@
 #include "config/csv.hpp"
 #include "config/delay_config.hpp"
 #include "config/delay_trace_csv.hpp"
+#include "config/key_ranges.hpp"
 #include "expect_throw_message.hpp"
 #include "sim/sim_runner.hpp"
 #include "config/sim_scenario.hpp"
@@ -54,6 +55,28 @@ TEST(ToolsSim, OverridesAliasesAndErrors) {
   EXPECT_EQ(ax.values, (std::vector<std::string>{"0", "0.5", "1", "1.5", "2"}));
   EXPECT_EQ(parse_sweep("delay_ms=10,50").values.size(), 2u);
   EXPECT_THROW(parse_sweep("xi=2:0:1"), ToolError);
+}
+
+// [compensator] predictor: the paper's R-BMFLC unless a scenario asks for the adaptive bank; its
+// phase lead is the scenario's xi, its sample period the scenario's dt; checked names.
+TEST(ToolsSim, CompensatorPredictorKey) {
+  const Scenario r = load_scenario(scen("fig19_triangular_one_port.toml"));
+  EXPECT_EQ(r.bilateral.leader_station.predictor, CompensatorPredictor::rbmflc);
+  const Scenario a = load_scenario(scen("fig19_triangular_one_port.toml"),
+                                   {"compensator.predictor=adaptive", "scenario.dt=0.002", "xi=1.3"});
+  EXPECT_EQ(a.bilateral.leader_station.predictor, CompensatorPredictor::adaptive);
+  EXPECT_DOUBLE_EQ(a.bilateral.leader_station.adaptive.xi, 1.3);
+  EXPECT_DOUBLE_EQ(a.bilateral.leader_station.adaptive.bank.update_dt, 0.002);
+  EXPECT_DOUBLE_EQ(a.bilateral.leader_station.adaptive.mixer.sample_dt, 0.002);
+  EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_one_port.toml"), {"compensator.predictor=kalman"}),
+                       ToolError, "rbmflc");
+  EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_two_port.toml"), {"compensator.predictor=adaptive"}),
+                       ToolError, "one-port only");
+  EXPECT_THROW_MESSAGE(load_scenario(scen("unilateral_position.toml"), {"compensator.predictor=adaptive"}), ToolError,
+                       "R-BMFLC only");
+  bool listed = false;
+  for (const auto& c : choice_keys()) listed = listed || (c.table == "compensator" && c.key == "predictor");
+  EXPECT_TRUE(listed) << "--list-keys does not show compensator.predictor";
 }
 
 TEST(ToolsSim, DeterministicSummaryAndSensibleContent) {

@@ -19,8 +19,10 @@ using namespace phaselead::tools;
 
 namespace {
 
-sim::Scenario scenario(const char* file) {
-  return sim::load_scenario(std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + file, {"scenario.duration_s=2"});
+sim::Scenario scenario(const char* file, const char* extra = nullptr) {
+  std::vector<std::string> ov{"scenario.duration_s=2"};
+  if (extra) ov.emplace_back(extra);
+  return sim::load_scenario(std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + file, ov);
 }
 
 template <class L>
@@ -30,8 +32,8 @@ std::vector<std::uint8_t> encode(const L& m) {
   return b;
 }
 
-void run_loop_without_allocation(const char* file) {
-  const sim::Scenario sc = scenario(file);
+void run_loop_without_allocation(const char* file, const char* extra = nullptr) {
+  const sim::Scenario sc = scenario(file, extra);
   const BilateralSimConfig& cfg = sc.bilateral;
   const bool two_port = cfg.leader_station.mode == CompensatorMode::two_port;
   const std::int64_t hash = 42;
@@ -128,6 +130,9 @@ void run_loop_without_allocation(const char* file) {
 }  // namespace
 
 TEST(StationRuntime, OnePortLoopBodyDoesNotAllocate) { run_loop_without_allocation("fig19_triangular_one_port.toml"); }
+TEST(StationRuntime, AdaptiveOnePortLoopBodyDoesNotAllocate) {
+  run_loop_without_allocation("fig19_triangular_one_port.toml", "compensator.predictor=adaptive");
+}
 TEST(StationRuntime, TwoPortLoopBodyDoesNotAllocate) { run_loop_without_allocation("fig19_triangular_two_port.toml"); }
 
 // Fed exactly the simulator's deliveries (messages sent at tick k with the sim's delays arrive
@@ -138,8 +143,8 @@ namespace {
 struct Equivalence {
   std::int64_t same = 0, ticks = 0, weights_messages = 0;
 };
-Equivalence runtimes_beside_simulator(const char* file) {
-  const sim::Scenario sc = scenario(file);
+Equivalence runtimes_beside_simulator(const char* file, const char* extra = nullptr) {
+  const sim::Scenario sc = scenario(file, extra);
   const BilateralSimConfig& cfg = sc.bilateral;
   BilateralSim<double, 1> ref(cfg);
   LeaderRuntime<1> leader(cfg, 1);
@@ -228,6 +233,13 @@ Equivalence runtimes_beside_simulator(const char* file) {
 
 TEST(StationRuntime, ReproducesTheSimulatorOnePort) {
   const Equivalence e = runtimes_beside_simulator("fig19_triangular_one_port.toml");
+  EXPECT_GT(e.ticks, 1000);
+  EXPECT_EQ(e.weights_messages, 0);
+  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
+}
+
+TEST(StationRuntime, ReproducesTheSimulatorAdaptiveOnePort) {
+  const Equivalence e = runtimes_beside_simulator("fig19_triangular_one_port.toml", "compensator.predictor=adaptive");
   EXPECT_GT(e.ticks, 1000);
   EXPECT_EQ(e.weights_messages, 0);
   EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";

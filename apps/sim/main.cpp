@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   int seeds = 1, csv_every = 1;
   bool no_csv = false, quiet = false, plot = false;
   bool list_keys = false;
-  app.add_flag("--list-keys", list_keys, "print every numeric configuration key with its accepted range, then exit");
+  app.add_flag("--list-keys", list_keys, "print every numeric configuration key with its accepted range, and every choice key with its names, then exit");
   app.add_option("scenario", scenario, "scenario TOML file")->check(CLI::ExistingFile);
   app.add_option("--set", sets, "override a key: section.key=value (aliases: xi, delay_ms, seed)");
   app.add_option("--seed", seed, "master seed (overrides scenario.seed)");
@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (list_keys) {
     for (const auto& r : key_ranges()) std::cout << fmt::format("{:<12} {:<22} {}\n", r.table, r.key, describe(r));
+    for (const auto& c : choice_keys())
+      std::cout << fmt::format("{:<12} {:<22} {} ({})\n", c.table, c.key, c.choices, c.meaning);
     return 0;
   }
   if (scenario.empty()) {

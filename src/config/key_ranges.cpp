@@ -111,10 +111,21 @@ constexpr std::array kRanges{
     KeyRange{"rbmflc", "cg_tolerance",    0.0,     1.0,      true,  false, ""},
     KeyRange{"rbmflc", "cg_max_iterations", 1.0,   1e6,      false, true,  ""},
 };
+constexpr std::array kChoices{
+    ChoiceKey{"scenario", "mode", "bilateral | unilateral", "the bilateral teleoperator or one delayed position signal"},
+    ChoiceKey{"compensator", "mode", "one_port | two_port | none", "where the force channel's compensator runs (none: delayed force)"},
+    ChoiceKey{"compensator", "predictor", "rbmflc | adaptive",
+              "one-port force predictor: the paper's R-BMFLC ([rbmflc]) or the self-adapting bank (bilateral only)"},
+    ChoiceKey{"compensator", "delay_estimate", "measured | filtered | configured", "the R-BMFLC one-port's horizon"},
+    ChoiceKey{"operator", "model", "fixed | reactive", "SPEC 6 arm, or co-contraction + reaction loop"},
+    ChoiceKey{"operator", "task", "point_to_point | tap | press_and_hold", "the operator's intention"},
+    ChoiceKey{"delay", "profile", "constant | triangular | trace", "the delay model of a direction"},
+};
 // clang-format on
 }  // namespace
 
 std::span<const KeyRange> key_ranges() noexcept { return kRanges; }
+std::span<const ChoiceKey> choice_keys() noexcept { return kChoices; }
 
 const KeyRange& key_range(std::string_view table, std::string_view key) {
   for (const auto& r : kRanges)

@@ -33,4 +33,14 @@ double checked_value(const KeyRange& r, double v, const std::string& where);
 /// "[lo, hi]" / "(lo, hi]" with the unit, for messages and --list-keys.
 std::string describe(const KeyRange& r);
 
+/// A key whose value is one of a few names (the loaders reject anything else, naming the choices).
+struct ChoiceKey {
+  std::string_view table, key;
+  std::string_view choices;  ///< "a | b | c", default first
+  std::string_view meaning;
+};
+
+/// The choice keys, for `phaselead-sim --list-keys`.
+std::span<const ChoiceKey> choice_keys() noexcept;
+
 }  // namespace phaselead::tools

@@ -205,11 +205,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   // decomposer (shared by both stations and the unilateral run)
   CompensatorParams comp = preset("default", dt);
   if (auto* rb = sub(root, "rbmflc")) apply_rbmflc_table(*rb, comp, dt, path);
-  std::string mode = "one_port";
+  std::string mode = "one_port", predictor = "rbmflc";
   double switch_on = 0.0;
   {
     Reader r(sub(root, "compensator"), where("compensator"), "compensator");
     r.str("mode", mode);
+    r.str("predictor", predictor);
     r.num("xi", comp.xi);
     r.num("switch_on_s", switch_on);
     std::string est = "measured";
@@ -228,11 +229,14 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   CompensatorMode cmode;
   try {
     cmode = compensator_mode_from_string(mode);
+    c.leader_station.predictor = compensator_predictor_from_string(predictor);
   } catch (const std::exception& e) {
     throw ToolError(fmt::format("{}: {}", where("compensator"), e.what()));
   }
   c.leader_station.mode = c.follower_station.mode = cmode;
   c.leader_station.compensator = comp;
+  c.leader_station.adaptive = AdaptiveParams::defaults(dt);  // the force channel's bank (one-port)
+  c.leader_station.adaptive.xi = comp.xi;
   c.leader_station.switch_on_s = switch_on;
   c.follower_station.rbmflc = comp.rbmflc;
   c.follower_station.decimation = comp.decimation;
@@ -366,6 +370,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   try {
     if (s.mode == "bilateral") c.validate();
     else {
+      if (c.leader_station.predictor != CompensatorPredictor::rbmflc)
+        throw std::invalid_argument("[compensator] predictor: the unilateral run compensates with the R-BMFLC only");
       s.unilateral.compensator.validate();
       s.unilateral.delay.validate();
       s.unilateral.signal.validate();

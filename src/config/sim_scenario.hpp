@@ -14,7 +14,9 @@
 //                  force_gain, max_correction_m, modulation_N, modulation_hz, wall_stiffness_estimate)
 //   [environment]  position, stiffness, damping
 //   [rbmflc]       decomposer parameters (config/params_io.hpp format)
-//   [compensator]  mode = "none" | "one_port" | "two_port", xi, switch_on_s,
+//   [compensator]  mode = "none" | "one_port" | "two_port", predictor = "rbmflc" | "adaptive"
+//                  (one-port force predictor: the paper's R-BMFLC from [rbmflc], or the adaptive bank
+//                  AdaptiveParams::defaults; default rbmflc), xi, switch_on_s,
 //                  delay_estimate = "measured" | "filtered" | "configured", configured_delay_ms,
 //                  output_min, output_max (N; limits on the compensator output, default none)
 //   [stabilizer]   enabled, xi_h (default: operator eop), xi_r, forgetting, window_s, lop0,

@@ -348,6 +348,7 @@ json run_scenario(const Scenario& s, const RunOutputs& out) {
   if (s.mode == "bilateral") {
     const auto& c = s.bilateral;
     j["compensator"] = {{"mode", to_string(c.leader_station.mode)},
+                        {"predictor", to_string(c.leader_station.predictor)},
                         {"xi", c.leader_station.compensator.xi},
                         {"switch_on_s", c.leader_station.switch_on_s}};
     j["delay"] = {{"leader_to_follower", toml_json(delay_params_to_toml(c.leader_to_follower))},

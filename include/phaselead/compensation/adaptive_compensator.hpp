@@ -11,10 +11,16 @@
 // output() at the arrival time, the 1 kHz receiver's usual call). Allocation-free after
 // construction; per DOF (each DOF has its own losses and weights); Scalar float or double.
 //
-// Two-port: see adaptive_two_port.hpp (the source scores members on the undelayed signal at the
-// nominal delay and sends the state of the member that carries the mixture).
+// Phase lead ξ (the paper's eq. 8 factor, `xi`): the output is the mixture evaluated at the
+// kernel/extrapolation time t_s + ξ (t − t_s), t_s the newest sample's source time; members are
+// always *scored* at ξ = 1 (their realised error for the true target), so ξ ≠ 1 over- or
+// under-compensates the mixture as the paper's ξ does for the R-BMFLC, without changing which
+// member is trusted. Default 1 (predict the delay exactly).
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "phaselead/compensation/output_limits.hpp"
@@ -27,6 +33,7 @@ struct AdaptiveParams {
   PredictorBankParams bank{};
   MixerParams mixer{};
   OutputLimits limits{};
+  double xi = 1.0;  ///< output horizon factor ξ (members scored at ξ = 1), [0, 10]
 
   /// The shipped default bank at source sample period `sample_dt` (README "Default compensator").
   static AdaptiveParams defaults(double sample_dt = 1e-3);
@@ -35,6 +42,7 @@ struct AdaptiveParams {
     bank.validate();
     mixer.validate();
     limits.validate();
+    if (!(xi >= 0.0 && xi <= 10.0)) throw std::invalid_argument("adaptive: xi must be in [0, 10]");
     if (std::abs(bank.update_dt - mixer.sample_dt) > 1e-12 * bank.update_dt)
       throw std::invalid_argument("adaptive: bank.update_dt must equal mixer.sample_dt");
   }
@@ -100,6 +108,7 @@ class AdaptiveCompensator {
     bank_.receive(y_, t_source);
     predict(t_arrival, pred_);
     mixer_.push(pred_, t_arrival);
+    if (p_.xi != 1.0) predict(lead_time(t_arrival), pred_);
     mixer_.mix(pred_, cached_);
     p_.limits.apply_to(cached_);  // Σ w = 1 up to rounding: keep the mixture inside the limits exactly
     cached_t_ = t_arrival;
@@ -118,9 +127,15 @@ class AdaptiveCompensator {
       out = cached_.template cast<Out>();
       return;
     }
-    predict(t, scratch_);
+    predict(p_.xi != 1.0 ? lead_time(t) : t, scratch_);
     mixer_.mix(scratch_, out);
     p_.limits.apply_to(out);
+  }
+
+  /// Changes the output's phase lead ξ (clamped to [0, 10]); the next output() uses it.
+  void set_xi(double xi) noexcept {
+    p_.xi = std::isfinite(xi) ? std::clamp(xi, 0.0, 10.0) : 1.0;
+    cached_t_ = std::numeric_limits<double>::quiet_NaN();
   }
 
   /// Every member's (limited) prediction for receiver time t, rows in member order.
@@ -135,6 +150,10 @@ class AdaptiveCompensator {
   [[nodiscard]] const AdaptiveParams& params() const noexcept { return p_; }
 
  private:
+  double lead_time(double t) const noexcept {
+    const double ts = bank_.last_source_time();
+    return ts + p_.xi * (t - ts);
+  }
   void predict(double t, Predictions& out) const noexcept {
     bank_.predict(t, out);
     p_.limits.apply_to(out);

@@ -1,6 +1,8 @@
 #pragma once
 // Which delay compensator the MELFC stations run (SPEC §6): none, one-port (decomposer at the
-// leader) or two-port (decomposer at the follower, weights sent). Shared by both stations.
+// leader) or two-port (decomposer at the follower, weights sent), and which predictor the leader's
+// one-port runs on the force channel: the paper's R-BMFLC or the self-adapting bank
+// (compensation/adaptive_compensator.hpp). Shared by both stations.
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -24,6 +26,22 @@ inline CompensatorMode compensator_mode_from_string(std::string_view s) {
   if (const auto m = detail::value_named(kCompensatorModeNames, s)) return *m;
   throw std::invalid_argument("unknown compensator mode '" + std::string(s) + "' (" +
                               detail::names_list(kCompensatorModeNames) + ")");
+}
+
+enum class CompensatorPredictor { rbmflc, adaptive };
+
+inline constexpr detail::EnumNames<CompensatorPredictor, 2> kCompensatorPredictorNames{{
+    {CompensatorPredictor::rbmflc, "rbmflc"},
+    {CompensatorPredictor::adaptive, "adaptive"},
+}};
+
+inline const char* to_string(CompensatorPredictor p) { return detail::name_of(kCompensatorPredictorNames, p); }
+
+/// Throws std::invalid_argument naming the accepted spellings.
+inline CompensatorPredictor compensator_predictor_from_string(std::string_view s) {
+  if (const auto p = detail::value_named(kCompensatorPredictorNames, s)) return *p;
+  throw std::invalid_argument("unknown compensator predictor '" + std::string(s) + "' (" +
+                              detail::names_list(kCompensatorPredictorNames) + ")");
 }
 
 }  // namespace phaselead

@@ -7,7 +7,8 @@
 //      since the last tick (in arrival order);
 //   2. tick(reading, now): builds the outgoing LeaderState (position, velocity, source time, seq),
 //      forms the reflected force -- the newest raw sample (compensator off or mode none), the
-//      one-port compensator output, or the two-port regenerator output --, applies the stale-input
+//      one-port compensator output (predictor rbmflc: the paper's R-BMFLC; adaptive: the
+//      self-adapting bank, adaptive_compensator.hpp), or the two-port regenerator output --, applies the stale-input
 //      ramp, then M-TDPC, and returns the device command;
 //   3. write tick().command to the device (step() does 1-3's read/tick/write for a device).
 // Sign convention: passivity_common.hpp (feedback f > 0 pushes back; command = -f_out).
@@ -25,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include "phaselead/compensation/adaptive_compensator.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/devices/device.hpp"
 #include "phaselead/network/messages.hpp"
@@ -37,6 +39,11 @@ struct LeaderStationParams {
   double dt = 1e-3;                 ///< [s] loop period
   CompensatorMode mode = CompensatorMode::one_port;
   CompensatorParams compensator{};  ///< R-BMFLC + xi (+ delay estimate for one-port)
+  /// One-port predictor: the paper's R-BMFLC (`compensator`) or the adaptive bank (`adaptive`;
+  /// its sample period must equal dt, its output limits are intersected with output_min/max so
+  /// that every member is scored within them). Two-port runs the R-BMFLC.
+  CompensatorPredictor predictor = CompensatorPredictor::rbmflc;
+  AdaptiveParams adaptive = AdaptiveParams::defaults(1e-3);
   double switch_on_s = 0.0;         ///< [s] compensator output used from this time on (paper: 12)
   bool stabilizer = true;           ///< M-TDPC acts (false: observer only, for comparisons)
   MtdpcParams<double> mtdpc{};      ///< EoP, reserve, alpha_max, ...
@@ -56,6 +63,13 @@ struct LeaderStationParams {
     if (!(ramp_s > 0)) throw std::invalid_argument("leader station: ramp_s must be > 0");
     if (!(output_min <= output_max)) throw std::invalid_argument("leader station: need output_min <= output_max");
     compensator.validate();
+    if (predictor == CompensatorPredictor::adaptive && mode == CompensatorMode::two_port)
+      throw std::invalid_argument("leader station: the adaptive predictor is one-port only (two-port runs the R-BMFLC)");
+    if (predictor == CompensatorPredictor::adaptive && mode == CompensatorMode::one_port) {
+      adaptive.validate();
+      if (std::abs(adaptive.bank.update_dt - dt) > 1e-12 * dt)
+        throw std::invalid_argument("leader station: the adaptive bank's sample period must equal dt");
+    }
     mtdpc.validate();
     if (std::abs(mtdpc.dt - dt) > 1e-12) throw std::invalid_argument("leader station: mtdpc.dt must equal dt");
   }
@@ -75,6 +89,7 @@ class LeaderStation {
   using V = Eigen::Matrix<Scalar, Dof, 1>;
   using OnePort = OnePortCompensator<Scalar, Dof, L>;
   using Regenerator = TwoPortRegenerator<Scalar, Dof, L>;
+  using Adaptive = AdaptiveCompensator<Scalar, Dof>;
   static_assert(Dof >= 1 && Dof <= kMsgMaxDof, "LeaderStation: 1 <= Dof <= kMsgMaxDof");
 
   struct Tick {
@@ -92,7 +107,14 @@ class LeaderStation {
   };
 
   explicit LeaderStation(const LeaderStationParams& p) : p_((p.validate(), p)), pc_(p.mtdpc.template cast<Scalar>()) {
-    if (p_.mode == CompensatorMode::one_port) one_.emplace(p_.compensator, Dof);
+    if (p_.mode == CompensatorMode::one_port && p_.predictor == CompensatorPredictor::adaptive) {
+      AdaptiveParams a = p_.adaptive;
+      a.limits = {std::max(a.limits.min, p_.output_min), std::min(a.limits.max, p_.output_max)};
+      if (!(a.limits.min <= a.limits.max)) throw std::invalid_argument("leader station: adaptive limits and output limits do not overlap");
+      adaptive_.emplace(a, Dof);
+    } else if (p_.mode == CompensatorMode::one_port) {
+      one_.emplace(p_.compensator, Dof);
+    }
     if (p_.mode == CompensatorMode::two_port) {
       regen_.emplace(p_.compensator.rbmflc.grid, p_.compensator.xi, Dof, p_.compensator.limits);
       n_weights_ = p_.compensator.rbmflc.grid.kernel_size();
@@ -108,6 +130,7 @@ class LeaderStation {
     if (!accept_time(m.utime)) return;
     for (int i = 0; i < Dof; ++i) raw_[i] = Scalar(m.force[i]);
     if (one_) one_->receive(raw_, from_utime(m.utime), m.seq, now);
+    if (adaptive_) adaptive_->receive(raw_, from_utime(m.utime), m.seq, now);
   }
 
   /// Two-port: weights W(t_s) and the raw force sample.
@@ -154,6 +177,7 @@ class LeaderStation {
     k.received = raw_;
     k.compensator_on = p_.mode != CompensatorMode::none && now + 1e-9 >= p_.switch_on_s;
     if (one_) one_->output(now, k.compensated);
+    else if (adaptive_) adaptive_->output(now, k.compensated);
     else if (regen_) regen_->output(now, k.compensated);
     else k.compensated = raw_;
     if (!k.compensated.allFinite()) k.compensated = raw_;  // never propagate a NaN
@@ -175,6 +199,7 @@ class LeaderStation {
 
   void set_xi(double xi) noexcept {
     if (one_) one_->set_xi(xi);
+    if (adaptive_) adaptive_->set_xi(xi);
     if (regen_) regen_->set_xi(xi);
   }
 
@@ -183,6 +208,7 @@ class LeaderStation {
   [[nodiscard]] const Mtdpc<Scalar, Dof>& stabilizer() const noexcept { return pc_; }
   [[nodiscard]] const OnePort* one_port() const noexcept { return one_ ? &*one_ : nullptr; }
   [[nodiscard]] const Regenerator* regenerator() const noexcept { return regen_ ? &*regen_ : nullptr; }
+  [[nodiscard]] const Adaptive* adaptive() const noexcept { return adaptive_ ? &*adaptive_ : nullptr; }
   [[nodiscard]] const LeaderStationParams& params() const noexcept { return p_; }
 
  private:
@@ -211,6 +237,7 @@ class LeaderStation {
   LeaderStationParams p_;
   Mtdpc<Scalar, Dof> pc_;
   std::optional<OnePort> one_;
+  std::optional<Adaptive> adaptive_;
   std::optional<Regenerator> regen_;
   typename Regenerator::Weights wbuf_;
   int n_weights_ = 0;
