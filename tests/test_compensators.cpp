@@ -9,6 +9,7 @@
 #include "phaselead/sim/metrics.hpp"
 #include "phaselead/compensation/offline.hpp"
 #include "phaselead/sim/reaching_trajectory.hpp"
+#include "phaselead/sim/signal_corpus.hpp"
 
 using namespace phaselead;
 
@@ -249,4 +250,43 @@ TEST(Compensators, NoAllocationPerSample) {
     PHASELEAD_EXPECT_NO_ALLOC(fe.add(1.0, 0.5, 1e-3));
     PHASELEAD_EXPECT_NO_ALLOC(ai.add(0.5, 1e-3));
   }
+}
+
+// The LMS BMFLC baseline is the normalised LMS: bounded on a position in metres and a contact
+// force in newtons, the same in millimetres (the update does not depend on the signal's unit),
+// and still bounded on a fine grid (L = 150) where the un-normalised step 2·0.01·(1 + L) > 2
+// diverged.
+TEST(Compensators, NormalisedLmsStaysBoundedOnMetresAndNewtons) {
+  namespace sg = phaselead::signals;
+  auto run = [](const std::vector<double>& y, const LmsBmflcParams& p) {
+    std::vector<double> t(y.size());
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = static_cast<double>(i) * 1e-3;
+    LmsBmflc<double> lms(p);
+    return run_one_port_offline(lms, t, y, 100).compensated;
+  };
+  auto peak = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (double x : v) m = std::max(m, std::isfinite(x) ? std::abs(x) : 1e300);
+    return m;
+  };
+  LmsBmflcParams fine;
+  fine.grid = {0.1, 15.0, 0.1};
+  ASSERT_EQ(fine.grid.harmonics(), 150);
+  for (const auto kind : {sg::SignalKind::kReaching, sg::SignalKind::kContactForce, sg::SignalKind::kTremor}) {
+    const std::vector<double> y = sg::generate_signal(kind, 1, 20.0, 1000.0);
+    const double ymax = peak(y);
+    ASSERT_GT(ymax, 0.0);
+    const std::vector<double> c = run(y, LmsBmflcParams{});
+    EXPECT_LT(peak(c), 2.0 * ymax) << sg::to_string(kind);
+    EXPECT_LT(peak(run(y, fine)), 2.0 * ymax) << sg::to_string(kind) << " on the L = 150 grid";
+    std::vector<double> mm(y);
+    for (double& v : mm) v *= 1000.0;
+    const std::vector<double> cm = run(mm, LmsBmflcParams{});
+    double worst = 0.0;
+    for (std::size_t i = 0; i < c.size(); ++i) worst = std::max(worst, std::abs(cm[i] - 1000.0 * c[i]));
+    EXPECT_LT(worst, 1e-9 * 1000.0 * ymax) << "the update depends on the unit (" << sg::to_string(kind) << ")";
+  }
+  LmsBmflcParams bad;
+  bad.mu = 2.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }

@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--velocity-cutoff-hz", o.linear.velocity_cutoff_hz, "linear predictor: velocity low-pass [Hz]")->check(finite_in(1e-6, 1e5));
   app.add_option("--kalman-jerk-psd", o.kalman.jerk_psd, "kalman predictor: white-jerk PSD [m^2/s^5]")->check(finite_in(1e-300, 1e300));
   app.add_option("--kalman-meas-var", o.kalman.measurement_var, "kalman predictor: measurement variance [m^2]")->check(finite_in(1e-300, 1e300));
-  app.add_option("--lms-mu", o.lms_mu, "LMS BMFLC step mu")->check(finite_in(1e-12, 10));
+  app.add_option("--lms-mu", o.lms_mu, "LMS BMFLC normalised step mu, W += mu x e / (eps + |x|^2)")->check(finite_in(1e-12, 1.999));
   CLI11_PARSE(app, argc, argv);
 
   try {

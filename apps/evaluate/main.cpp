@@ -30,6 +30,7 @@ struct Options {
   double duration_s = 30.0, rate_hz = 1000.0, warmup_s = 3.0;
   std::vector<double> delays_ms{50, 100, 150};
   bool members = false, force_limits = false;
+  double lms_mu = LmsBmflcParams{}.mu;
   std::string markdown;
 };
 
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate-hz", o.rate_hz, "sample rate [Hz]")->check(phaselead::tools::finite_in(10.0, 1e5));
   app.add_option("--warmup-s", o.warmup_s, "seconds excluded from the metrics")->check(phaselead::tools::finite_in(0.0, 60.0));
   app.add_option("--delays-ms", o.delays_ms, "one-way delays [ms]")->check(phaselead::tools::finite_in(0.0, 1000.0));
+  app.add_option("--lms-mu", o.lms_mu, "normalised step of the LMS baseline")->check(phaselead::tools::finite_in(1e-9, 1.999));
   app.add_flag("--members", o.members, "also print every bank member alone");
   app.add_flag("--force-limits", o.force_limits, "contact-force kind: output limited to >= 0 for every predictor");
   app.add_option("--markdown", o.markdown, "also write the table to this file");
@@ -113,7 +115,9 @@ int main(int argc, char** argv) {
           v[2] += nrmse(lin, t, y, d, o.warmup_s, lim);
           KalmanPredictor<double> kal(KalmanPredictorParams{});
           v[3] += nrmse(kal, t, y, d, o.warmup_s, lim);
-          LmsBmflc<double> lms(LmsBmflcParams{});
+          LmsBmflcParams lp;
+          lp.mu = o.lms_mu;
+          LmsBmflc<double> lms(lp);
           v[4] += nrmse(lms, t, y, d, o.warmup_s, lim);
           std::size_t col = n_fixed;
           for (int m = 0; o.members && m < bank.size(); ++m) {

@@ -52,7 +52,7 @@ void prepare_baselines(CompensateOptions& o, const CompensatorParams& p) {
   o.linear.xi = o.kalman.xi = p.xi;
   o.linear.validate();
   o.kalman.validate();
-  if (!(o.lms_mu > 0.0)) throw ToolError("--lms-mu must be > 0");
+  if (!(o.lms_mu > 0.0 && o.lms_mu < 2.0)) throw ToolError("--lms-mu must be in (0, 2) (normalised LMS step)");
   try {
     o.limits.validate();
   } catch (const std::invalid_argument& e) {
@@ -114,7 +114,10 @@ OfflineResult run_baseline(const std::string& name, const std::string& mode, con
     return run_one_port_offline(c, t, y, d);
   }
   if (name == "lms") {
-    LmsBmflcParams lp{p.rbmflc.grid, o.lms_mu, p.xi};
+    LmsBmflcParams lp;
+    lp.grid = p.rbmflc.grid;
+    lp.mu = o.lms_mu;
+    lp.xi = p.xi;
     LmsBmflc<double> c(lp);
     return run_one_port_offline(c, t, y, d);
   }

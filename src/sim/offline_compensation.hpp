@@ -23,7 +23,7 @@ struct CompensateOptions {
   std::optional<int> decimation;
   LinearExtrapolationParams linear;
   KalmanPredictorParams kalman;
-  double lms_mu = 0.01;
+  double lms_mu = 0.005;  ///< normalised LMS step (baseline_predictors.hpp)
   bool compare = false, explain = false;
   OutputLimits limits;  ///< physical output limits, applied to every predictor
 };

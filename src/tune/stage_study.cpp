@@ -58,7 +58,7 @@ void stage_study(TuneContext& c, const TunedPreset& pr, const GridResult& grid) 
                      p.measurement_var = std::pow(10.0, x[1]);
                      return batch_nc(b, d, [&](int m) { return KalmanPredictor<double, Eigen::Dynamic>(p, m); }, ps);
                    }});
-  bases.push_back({"lms", {"mu"}, {-6.0}, {std::log10(0.9 / (1 + g.harmonics()))},  // 2μ|x|² < 2, |x|² = 1 + L
+  bases.push_back({"lms", {"mu"}, {-5.0}, {std::log10(1.8)},  // normalised step, stable for 0 < μ < 2
                    [g](const SignalBatch& b, int d, const std::vector<double>& x, std::vector<double>* ps) {
                      LmsBmflcParams p;
                      p.grid = g;

@@ -152,16 +152,24 @@ class KalmanPredictor {
 
 struct LmsBmflcParams {
   HarmonicGrid grid{};
-  double mu = 0.01;  ///< LMS step (Veluvolu: W ← W + 2μ x e)
+  /// Normalised LMS step μ ∈ (0, 2): W ← W + μ x e / (ε + ‖x‖²). The kernel has ‖x‖² = 1 + L
+  /// at every t, so μ means the same adaptation per sample at any grid size (the un-normalised
+  /// 2μ_LMS x e of Veluvolu et al. 2007 diverges once 2μ_LMS (1 + L) ≥ 2, e.g. μ_LMS = 0.01 with
+  /// L ≥ 100 harmonics); the regressor is unitless, so W carries the signal's unit and the
+  /// update is the same in metres and newtons. 0.005: chosen on training seeds 1–2 of the corpus
+  /// (mean NRMSE over the training kinds at 50/100/150 ms, flat for μ 0.003–0.01).
+  double mu = 0.005;
+  double epsilon = 1e-6;  ///< ε: regularises the normalisation
   double xi = 1.0;
   void validate() const {
     grid.validate();
-    if (!(mu > 0.0)) throw std::invalid_argument("lms: mu must be > 0");
+    if (!(mu > 0.0 && mu < 2.0)) throw std::invalid_argument("lms: normalised step mu must be in (0, 2)");
+    if (!(epsilon > 0.0) || !std::isfinite(epsilon)) throw std::invalid_argument("lms: epsilon must be > 0");
     if (!(xi >= 0.0)) throw std::invalid_argument("lms: xi must be >= 0");
   }
 };
 
-/// Conventional BMFLC with the LMS update, used as a one-port lead unit.
+/// Conventional BMFLC with the (normalised) LMS update, used as a one-port lead unit.
 template <typename Scalar, int Dof = 1, int L = Eigen::Dynamic>
 class LmsBmflc {
  public:
@@ -182,7 +190,8 @@ class LmsBmflc {
   void receive(const Eigen::MatrixBase<D>& y, double ts, std::int64_t, double) noexcept {
     basis_.evaluate(ts, x_);
     e_.noalias() = y - w_.transpose() * x_;
-    w_.noalias() += Scalar(2.0 * p_.mu) * x_ * e_.transpose();
+    const Scalar step = Scalar(p_.mu / (p_.epsilon + static_cast<double>(x_.squaredNorm())));
+    w_.noalias() += step * x_ * e_.transpose();
     ts_ = ts;
     ++count_;
   }
