@@ -290,11 +290,14 @@ class Simulator(unittest.TestCase):
                                    {"scenario.duration_s": 6, "compensator.switch_on_s": 3.0}, **{"scenario.warmup_s": 1})
         self.assert_same_summary(summary, cli_summary)
         self.assertEqual(len(sig["t"]), len(cli["t"]))
-        for name, col, scale, digits in [("f_applied", "f_applied", 1, 6), ("xl", "xl", 1, 6), ("alpha", "alpha", 1, 6),
-                                         ("f_compensated", "f_compensated", 1, 6), ("delay_f2l", "delay_f2l_ms", 1e3, 4)]:
+        # the same field list: the same columns, and every value reads back to the same bits
+        # (a delay before the first message is NaN in the signals, -1 in the CSV)
+        self.assertEqual(set(cli), set(sig))
+        for name in ["f_applied", "xl", "alpha", "f_compensated", "delay_f2l", "delay_l2f"]:
             with self.subTest(name):
-                self.assertEqual([fmt_g(scale * v, digits) for v in sig[name]], cli[col])
-        self.assertEqual([str(int(v)) for v in sig["compensator_on"]], cli["comp_on"])
+                self.assertEqual([-1.0 if (name.startswith("delay") and np.isnan(v)) else float(v) for v in sig[name]],
+                                 [float(v) for v in cli[name]])
+        self.assertEqual([str(int(v)) for v in sig["compensator_on"]], cli["compensator_on"])
         self.assertEqual(sig["compensator_on"].dtype, np.bool_)
         # the metrics of the module on the signals give the summary's numbers
         dt, after = 1e-3, summary["results"]["after"]

@@ -38,7 +38,7 @@ def shade(ax, t_on, t_end):
 
 
 def switch_time(d):
-    on = np.nonzero(d["comp_on"] > 0.5)[0]
+    on = np.nonzero(d["compensator_on"] > 0.5)[0]
     return float(d["t"][on[0]]) if len(on) else None
 
 

@@ -93,27 +93,7 @@ py::tuple simulate(const std::string& scenario, const py::object& overrides, con
   };
   tools::sim::RunOutputs out;
   out.on_bilateral_tick = [&](const BilateralSample& x, std::span<const double> w) {
-    c.add("t", x.t);
-    c.add("intention", x.intention);
-    c.add("xl", x.xl);
-    c.add("vl", x.vl);
-    c.add("vl_meas", x.vl_meas);
-    c.add("xf", x.xf);
-    c.add("vf", x.vf);
-    c.add("f_operator", x.f_operator);
-    c.add("f_env", x.f_env);
-    c.add("f_received", x.f_received);
-    c.add("f_compensated", x.f_compensated);
-    c.add("f_applied", x.f_applied);
-    c.add("alpha", x.alpha);
-    c.add("energy", x.energy);
-    c.add("energy_after", x.energy_after);
-    c.add("delay_l2f", x.delay_l2f);
-    c.add("delay_f2l", x.delay_f2l);
-    c.add("compensator_on", x.compensator_on);
-    c.add("saturated", x.saturated);
-    c.add("stale_leader", x.stale_leader);
-    c.add("stale_follower", x.stale_follower);
+    for_each_field(x, [&](const LogField& f, const auto& v) { c.add(f.name, v); });
     add_weights(x.t, w);
   };
   out.on_unilateral_tick = [&](const tools::sim::UnilateralTick& x, std::span<const double> w) {
@@ -130,7 +110,12 @@ py::tuple simulate(const std::string& scenario, const py::object& overrides, con
     summary = tools::sim::run_scenario(s, out);
   }
   const py::object loads = py::module_::import("json").attr("loads");
-  return py::make_tuple(to_dict(c, {"compensator_on", "saturated", "stale_leader", "stale_follower"}),
+  std::vector<std::string> flags;  // the bool fields become bool arrays
+  const BilateralSample none{};
+  for_each_field(none, [&](const LogField& f, const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, bool>) flags.emplace_back(f.name);
+  });
+  return py::make_tuple(to_dict(c, flags),
                         loads(summary.dump()));
 }
 

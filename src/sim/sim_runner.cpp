@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "phaselead/sim/metrics.hpp"
 #include "phaselead/sim/reaching_trajectory.hpp"
 #include "config/csv.hpp"
+#include "config/log_csv.hpp"
 #include "config/progress.hpp"
 #include "config/delay_config.hpp"
 #include "sim/contact_report.hpp"
@@ -125,10 +127,8 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   ContactMetrics contact(cp);
   NrmseAccumulator nrmse_on(0.0, window_switch_s);
   File csv(out.csv), wcsv(out.weights_csv);
-  if (csv.f)
-    std::fputs("t,intention,xl,vl,vl_meas,xf,vf,f_operator,f_env,f_received,f_compensated,f_applied,alpha,"
-               "energy,energy_after,delay_l2f_ms,delay_f2l_ms,comp_on,saturated,stale_leader,stale_follower\n",
-               csv.f);
+  std::optional<LogCsvWriter<BilateralSample>> log;
+  if (csv.f) log.emplace(csv.f);
   bool wheader = false;
   std::vector<double> f_env, f_applied, f_reflected;  // for the lag analysis (tools code: allocation is fine)
   const auto nticks = static_cast<std::size_t>(std::llround(cfg.duration_s / cfg.dt)) + 1;
@@ -145,11 +145,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
     f_env.push_back(x.f_env);
     f_applied.push_back(x.f_applied);
     f_reflected.push_back(x.compensator_on ? x.f_compensated : x.f_received);
-    if (csv.f && n % out.csv_every == 0)
-      std::fprintf(csv.f, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%d,%d,%d,%d\n",
-                   x.t, x.intention, x.xl, x.vl, x.vl_meas, x.xf, x.vf, x.f_operator, x.f_env, x.f_received,
-                   x.f_compensated, x.f_applied, x.alpha, x.energy, x.energy_after, 1e3 * x.delay_l2f,
-                   1e3 * x.delay_f2l, x.compensator_on, x.saturated, x.stale_leader, x.stale_follower);
+    if (log && n % out.csv_every == 0) log->add(x);
     const Rbmflc<double, 1, Eigen::Dynamic>* dec = nullptr;
     if (auto* op = sim.leader_station().one_port()) dec = &op->decomposer();
     else dec = sim.follower_station().decomposer();
@@ -222,6 +218,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   j["devices"] = {{"leader_saturated_writes", sim.leader_device().counters().saturated_writes},
                   {"follower_saturated_writes", sim.follower_device().counters().saturated_writes}};
   j["ticks"] = n;
+  j["log_columns"] = log_columns_json<BilateralSample>();  // the per-tick CSV and the Python signals
   return j;
 }
 

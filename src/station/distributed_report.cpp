@@ -8,64 +8,62 @@
 #include <fmt/format.h>
 
 #include "config/csv.hpp"
+#include "config/log_csv.hpp"
 
 namespace phaselead::tools {
-
-namespace {
-struct Cols {
-  const CsvTable& t;
-  double at(const char* name, std::size_t row) const {
-    const int c = t.column_index(name);
-    if (c < 0) throw ToolError(t.path + ": missing column '" + name + "'");
-    return t.columns[static_cast<std::size_t>(c)][row];
-  }
-};
-}  // namespace
 
 std::vector<BilateralSample> join_logs(const std::string& dir, std::size_t* unmatched) {
   return join_tables(read_csv(dir + "/leader.csv"), read_csv(dir + "/follower.csv"), unmatched);
 }
 
 std::vector<BilateralSample> join_tables(const CsvTable& lt, const CsvTable& ft, std::size_t* unmatched) {
-  Cols L{lt}, F{ft};
-  std::map<std::int64_t, std::size_t> frow;
-  for (std::size_t i = 0; i < ft.rows(); ++i) frow[std::llround(F.at("tick", i))] = i;
+  const LogCsvReader<LeaderLogRow> leader(lt);
+  const LogCsvReader<FollowerLogRow> follower(ft);
+  std::map<std::int64_t, FollowerLogRow> by_tick;
+  for (std::size_t i = 0; i < follower.rows(); ++i) {
+    const FollowerLogRow r = follower.row(i);
+    by_tick[r.tick] = r;
+  }
   std::vector<BilateralSample> out;
-  out.reserve(lt.rows());
+  out.reserve(leader.rows());
   std::size_t miss = 0;
-  for (std::size_t i = 0; i < lt.rows(); ++i) {
-    const auto it = frow.find(std::llround(L.at("tick", i)));
-    if (it == frow.end()) {
+  for (std::size_t i = 0; i < leader.rows(); ++i) {
+    const LeaderLogRow l = leader.row(i);
+    const auto it = by_tick.find(l.tick);
+    if (it == by_tick.end()) {
       ++miss;
       continue;
     }
-    const std::size_t j = it->second;
-    BilateralSample s;
-    s.t = L.at("t", i);
-    s.intention = L.at("intention", i);
-    s.xl = L.at("xl", i);
-    s.vl = L.at("vl", i);
-    s.vl_meas = L.at("vl_meas", i);
-    s.f_operator = L.at("f_operator", i);
-    s.f_received = L.at("f_received", i);
-    s.f_compensated = L.at("f_compensated", i);
-    s.f_applied = L.at("f_applied", i);
-    s.alpha = L.at("alpha", i);
-    s.energy = L.at("energy", i);
-    s.energy_after = L.at("energy_after", i);
-    s.delay_f2l = L.at("delay_f2l", i);
-    s.compensator_on = L.at("compensator_on", i) != 0;
-    s.saturated = L.at("saturated", i) != 0;
-    s.stale_leader = L.at("stale_leader", i) != 0;
-    s.xf = F.at("xf", j);
-    s.vf = F.at("vf", j);
-    s.f_env = F.at("f_env", j);
-    s.delay_l2f = F.at("delay_l2f", j);
-    s.stale_follower = F.at("stale_follower", j) != 0;
-    out.push_back(s);
+    out.push_back(bilateral_sample(l, it->second));
   }
   if (unmatched) *unmatched = miss + (ft.rows() > out.size() ? ft.rows() - out.size() : 0);
   return out;
+}
+
+BilateralSample bilateral_sample(const LeaderLogRow& l, const FollowerLogRow& f) {
+  BilateralSample s;
+  s.t = l.t;
+  s.intention = l.intention;
+  s.xl = l.xl;
+  s.vl = l.vl;
+  s.vl_meas = l.vl_meas;
+  s.f_operator = l.f_operator;
+  s.f_received = l.f_received;
+  s.f_compensated = l.f_compensated;
+  s.f_applied = l.f_applied;
+  s.alpha = l.alpha;
+  s.energy = l.energy;
+  s.energy_after = l.energy_after;
+  s.delay_f2l = l.delay_f2l;
+  s.compensator_on = l.compensator_on;
+  s.saturated = l.saturated;
+  s.stale_leader = l.stale;
+  s.xf = f.xf;
+  s.vf = f.vf;
+  s.f_env = f.f_env;
+  s.delay_l2f = f.delay_l2f;
+  s.stale_follower = f.stale;
+  return s;
 }
 
 std::vector<BilateralSample> run_simulation(const BilateralSimConfig& cfg) {
@@ -133,16 +131,10 @@ nlohmann::json agreement_json(const std::vector<BilateralSample>& a, const std::
 }
 
 void write_samples_csv(const std::string& path, const std::vector<BilateralSample>& s) {
+  // phaselead-sim's per-tick CSV (the same field list), so apps/scripts/plot_sim.py plots it unchanged.
   write_file_atomically(path, [&](std::FILE* f) {
-  // phaselead-sim's per-tick CSV columns, so apps/scripts/plot_sim.py plots it unchanged.
-  std::fputs("t,intention,xl,vl,vl_meas,xf,vf,f_operator,f_env,f_received,f_compensated,f_applied,alpha,"
-             "energy,energy_after,delay_l2f_ms,delay_f2l_ms,comp_on,saturated,stale_leader,stale_follower\n", f);
-  const double nan = std::nan("");  // no sample received yet (logged as -1 s)
-  for (const auto& x : s)
-    fmt::print(f, "{:.3f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{}\n",
-               x.t, x.intention, x.xl, x.vl, x.vl_meas, x.xf, x.vf, x.f_operator, x.f_env, x.f_received, x.f_compensated,
-               x.f_applied, x.alpha, x.energy, x.energy_after, x.delay_l2f < 0 ? nan : 1e3 * x.delay_l2f, x.delay_f2l < 0 ? nan : 1e3 * x.delay_f2l, int(x.compensator_on),
-               int(x.saturated), int(x.stale_leader), int(x.stale_follower));
+    LogCsvWriter<BilateralSample> w(f);
+    for (const auto& x : s) w.add(x);
   });
 }
 

@@ -9,6 +9,7 @@
 
 #include "phaselead/sim/bilateral_sim.hpp"
 #include "config/csv.hpp"
+#include "station/station_log_rows.hpp"
 
 namespace phaselead::tools {
 
@@ -16,6 +17,9 @@ namespace phaselead::tools {
 /// in only one log are dropped and counted in `unmatched`).
 std::vector<BilateralSample> join_logs(const std::string& dir, std::size_t* unmatched = nullptr);
 /// The same join of the two logs already read (e.g. from an lcm-logger file, transport/station_log_messages.hpp).
+/// The simulator's sample of one tick from the two processes' rows of that tick.
+BilateralSample bilateral_sample(const LeaderLogRow& leader, const FollowerLogRow& follower);
+
 std::vector<BilateralSample> join_tables(const CsvTable& leader, const CsvTable& follower, std::size_t* unmatched = nullptr);
 
 /// Runs the simulator on `cfg` (deterministic) and returns every sample.

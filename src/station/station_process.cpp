@@ -14,6 +14,7 @@
 #include "transport/session.hpp"
 #include "transport/station_log_messages.hpp"
 #include "transport/time_sync.hpp"
+#include "config/log_csv.hpp"
 #include "station/link_health.hpp"
 #include "station/process_verdict.hpp"
 #include "station/station_roles.hpp"
@@ -280,6 +281,7 @@ int run_process(const StationOptions& opt) {
   out.ticks = rt->logged();
   try {
     j["ticks_logged"] = rt->logged();
+    j["log_columns"] = log_columns_json<typename Role::LogRow>();
     j["station"] = {{"received", counters.received}, {"rejected", counters.rejected},
                     {"out_of_order", counters.out_of_order}, {"stale_ticks", counters.stale_ticks},
                     {"stale_events", counters.stale_events}};

@@ -18,6 +18,7 @@ namespace phaselead::tools {
 template <int Dof>
 struct LeaderRole {
   using Runtime = LeaderRuntime<Dof>;
+  using LogRow = LeaderLogRow;
   static constexpr const char* kName = "leader";
   static constexpr const char* kPeer = "follower";
   static constexpr std::int8_t kSessionRole = Session::Msg::ROLE_LEADER;
@@ -51,6 +52,7 @@ struct LeaderRole {
 template <int Dof>
 struct FollowerRole {
   using Runtime = FollowerRuntime<Dof>;
+  using LogRow = FollowerLogRow;
   static constexpr const char* kName = "follower";
   static constexpr const char* kPeer = "leader";
   static constexpr std::int8_t kSessionRole = Session::Msg::ROLE_FOLLOWER;

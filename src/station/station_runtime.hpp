@@ -18,33 +18,11 @@
 #include "phaselead/sim/bilateral_sim.hpp"
 #include "phaselead/network/delay_estimator.hpp"
 #include "phaselead/rt/spsc_queue.hpp"
+#include "station/station_log_rows.hpp"
 #include "transport/lcm_comm.hpp"
 #include "transport/wire_messages.hpp"
 
 namespace phaselead::tools {
-
-/// One leader tick (the leader half of BilateralSample).
-struct LeaderLogRow {
-  std::int64_t tick = 0;
-  double t = 0, intention = 0, xl = 0, vl = 0, vl_meas = 0, f_operator = 0, f_received = 0,
-         f_compensated = 0, f_applied = 0, alpha = 0, energy = 0, energy_after = 0, delay_f2l = 0,
-         stale_gain = 1;
-  /// [s] newest follower message: receive time on the comm thread − source time (session clock,
-  /// µs resolution, NaN before any) and its filtered value (network/delay_estimator.hpp); and
-  /// the one-port's own filtered delay D̂ (tick arrival − source time; NaN in other modes).
-  double delay_f2l_meas = 0, delay_f2l_meas_filtered = 0, delay_f2l_est = 0;
-  bool compensator_on = false, saturated = false, stale = false;
-  std::int64_t wake_latency_ns = 0;
-};
-
-/// One follower tick (the follower half of BilateralSample).
-struct FollowerLogRow {
-  std::int64_t tick = 0;
-  double t = 0, xf = 0, vf = 0, f_env = 0, f_env_meas = 0, target = 0, delay_l2f = 0;
-  double delay_l2f_meas = 0, delay_l2f_meas_filtered = 0;  ///< [s] as LeaderLogRow's delay_f2l_meas*
-  bool stale = false;
-  std::int64_t wake_latency_ns = 0;
-};
 
 inline constexpr std::size_t kInboxCapacity = 512;   ///< ~0.5 s of 1 kHz traffic
 inline constexpr std::size_t kOutboxCapacity = 256;

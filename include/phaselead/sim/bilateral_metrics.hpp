@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "phaselead/sim/metrics.hpp"
@@ -28,9 +29,47 @@ struct BilateralSample {
   double alpha = 0;            ///< [N s/m] M-TDPC damping
   double energy = 0;           ///< [J] LOP before this step's dissipation
   double energy_after = 0;     ///< [J] LOP after dissipation
-  double delay_l2f = 0, delay_f2l = 0;  ///< [s] age of the newest sample at each receiver
+  double delay_l2f = 0, delay_f2l = 0;  ///< [s] age of the newest sample at each receiver (NaN before the first)
   bool compensator_on = false, saturated = false, stale_leader = false, stale_follower = false;
 };
+
+/// What one logged field is: its name (a CSV column, a JSON key, a Python signal) and unit.
+/// `none_is_nan`: NaN means "nothing yet" (e.g. a delay before the first message), not an error.
+struct LogField {
+  const char* name;
+  const char* unit;
+  bool none_is_nan = false;
+};
+
+/// The one description of a BilateralSample: every consumer (the simulator's CSV, the
+/// distributed report's reader and writer, the JSON column list, the Python signals) walks this
+/// list, so adding a logged signal is one line here. `v(LogField, member)` is called per field
+/// in column order; `Sample` is BilateralSample or const BilateralSample.
+template <class Sample, class Visitor>
+  requires std::is_same_v<std::remove_const_t<Sample>, BilateralSample>
+constexpr void for_each_field(Sample& s, Visitor&& v) {
+  v(LogField{"t", "s"}, s.t);
+  v(LogField{"intention", "m"}, s.intention);
+  v(LogField{"xl", "m"}, s.xl);
+  v(LogField{"vl", "m/s"}, s.vl);
+  v(LogField{"vl_meas", "m/s"}, s.vl_meas);
+  v(LogField{"xf", "m"}, s.xf);
+  v(LogField{"vf", "m/s"}, s.vf);
+  v(LogField{"f_operator", "N"}, s.f_operator);
+  v(LogField{"f_env", "N"}, s.f_env);
+  v(LogField{"f_received", "N"}, s.f_received);
+  v(LogField{"f_compensated", "N"}, s.f_compensated);
+  v(LogField{"f_applied", "N"}, s.f_applied);
+  v(LogField{"alpha", "N s/m"}, s.alpha);
+  v(LogField{"energy", "J"}, s.energy);
+  v(LogField{"energy_after", "J"}, s.energy_after);
+  v(LogField{"delay_l2f", "s", true}, s.delay_l2f);
+  v(LogField{"delay_f2l", "s", true}, s.delay_f2l);
+  v(LogField{"compensator_on", "bool"}, s.compensator_on);
+  v(LogField{"saturated", "bool"}, s.saturated);
+  v(LogField{"stale_leader", "bool"}, s.stale_leader);
+  v(LogField{"stale_follower", "bool"}, s.stale_follower);
+}
 
 /// Summary metrics of a bilateral run (SPEC §4): force error index (eq. 20) and activation index
 /// (eq. 21) overall, in equal windows before / after switch-on, and per second; NRMSE of the

@@ -1,0 +1,80 @@
+#pragma once
+// One logged tick of each station process (leader.csv, follower.csv) and the one description of
+// each row (name, unit, member) that the CSV writer, the CSV reader (phaselead-report) and the
+// statistics' column list all walk: adding a logged signal is one line in its for_each_field.
+// Columns the simulator logs too have its names and units (sim/bilateral_metrics.hpp).
+#include <cstdint>
+#include <type_traits>
+
+#include "phaselead/sim/bilateral_metrics.hpp"
+
+namespace phaselead::tools {
+
+/// One leader tick (the leader half of BilateralSample).
+struct LeaderLogRow {
+  std::int64_t tick = 0;
+  double t = 0, intention = 0, xl = 0, vl = 0, vl_meas = 0, f_operator = 0, f_received = 0,
+         f_compensated = 0, f_applied = 0, alpha = 0, energy = 0, energy_after = 0, delay_f2l = 0,
+         stale_gain = 1;
+  /// [s] newest follower message: receive time on the comm thread − source time (session clock,
+  /// µs resolution, NaN before any) and its filtered value (network/delay_estimator.hpp); and
+  /// the one-port's own filtered delay D̂ (tick arrival − source time; NaN in other modes).
+  double delay_f2l_meas = 0, delay_f2l_meas_filtered = 0, delay_f2l_est = 0;
+  bool compensator_on = false, saturated = false, stale = false;
+  std::int64_t wake_latency_ns = 0;
+};
+
+/// One follower tick (the follower half of BilateralSample).
+struct FollowerLogRow {
+  std::int64_t tick = 0;
+  double t = 0, xf = 0, vf = 0, f_env = 0, f_env_meas = 0, target = 0, delay_l2f = 0;
+  double delay_l2f_meas = 0, delay_l2f_meas_filtered = 0;  ///< [s] as LeaderLogRow's delay_f2l_meas*
+  bool stale = false;
+  std::int64_t wake_latency_ns = 0;
+};
+
+template <class Row, class Visitor>
+  requires std::is_same_v<std::remove_const_t<Row>, LeaderLogRow>
+constexpr void for_each_field(Row& r, Visitor&& v) {
+  v(LogField{"tick", "1"}, r.tick);
+  v(LogField{"t", "s"}, r.t);
+  v(LogField{"intention", "m"}, r.intention);
+  v(LogField{"xl", "m"}, r.xl);
+  v(LogField{"vl", "m/s"}, r.vl);
+  v(LogField{"vl_meas", "m/s"}, r.vl_meas);
+  v(LogField{"f_operator", "N"}, r.f_operator);
+  v(LogField{"f_received", "N"}, r.f_received);
+  v(LogField{"f_compensated", "N"}, r.f_compensated);
+  v(LogField{"f_applied", "N"}, r.f_applied);
+  v(LogField{"alpha", "N s/m"}, r.alpha);
+  v(LogField{"energy", "J"}, r.energy);
+  v(LogField{"energy_after", "J"}, r.energy_after);
+  v(LogField{"delay_f2l", "s", true}, r.delay_f2l);
+  v(LogField{"stale_gain", "1"}, r.stale_gain);
+  v(LogField{"compensator_on", "bool"}, r.compensator_on);
+  v(LogField{"saturated", "bool"}, r.saturated);
+  v(LogField{"stale_leader", "bool"}, r.stale);
+  v(LogField{"wake_latency_ns", "ns"}, r.wake_latency_ns);
+  v(LogField{"delay_f2l_meas", "s", true}, r.delay_f2l_meas);
+  v(LogField{"delay_f2l_meas_filtered", "s", true}, r.delay_f2l_meas_filtered);
+  v(LogField{"delay_f2l_est", "s", true}, r.delay_f2l_est);
+}
+
+template <class Row, class Visitor>
+  requires std::is_same_v<std::remove_const_t<Row>, FollowerLogRow>
+constexpr void for_each_field(Row& r, Visitor&& v) {
+  v(LogField{"tick", "1"}, r.tick);
+  v(LogField{"t", "s"}, r.t);
+  v(LogField{"xf", "m"}, r.xf);
+  v(LogField{"vf", "m/s"}, r.vf);
+  v(LogField{"f_env", "N"}, r.f_env);
+  v(LogField{"f_env_meas", "N"}, r.f_env_meas);
+  v(LogField{"target", "m"}, r.target);
+  v(LogField{"delay_l2f", "s", true}, r.delay_l2f);
+  v(LogField{"stale_follower", "bool"}, r.stale);
+  v(LogField{"wake_latency_ns", "ns"}, r.wake_latency_ns);
+  v(LogField{"delay_l2f_meas", "s", true}, r.delay_l2f_meas);
+  v(LogField{"delay_l2f_meas_filtered", "s", true}, r.delay_l2f_meas_filtered);
+}
+
+}  // namespace phaselead::tools
