@@ -138,8 +138,8 @@ void BM_TableBuild_L30(benchmark::State& state) {
   std::size_t bytes = 0;
   for (auto _ : state) {
     GainParams g = RbmflcParams::hand().gain_params();
-    g.lambda = 0.99 + 1e-9 * static_cast<double>(state.iterations());  // defeat the cache
-    auto t = PeriodicGainTable<double, 30>::shared(g);
+    g.lambda = 0.99;
+    auto t = PeriodicGainTable<double, 30>::build(g);
     bytes = t->gains.size() * sizeof(double);
     benchmark::DoNotOptimize(t.get());
   }

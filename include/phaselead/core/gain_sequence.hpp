@@ -9,16 +9,23 @@
 //  - kRecursive:     O(N²), any timing: R kept up to date, K from a conjugate-gradient solve
 //                    preconditioned by a Cholesky factor refreshed every cg_refactor_interval
 //                    updates and warm-started with the previous gain rotated to the new time.
-//  - kRotating:      O(N), uniform update times, any grid. The kernel obeys x_{n+1} = Q x_n with Q an
-//                    orthogonal block rotation, so R_n = Q R_{n-1} Qᵀ + λⁿ x₀x₀ᵀ and therefore
-//                    K_n = Q K_{n-1} + O(λⁿ): once the start-up transient has decayed the gain is the
-//                    steady gain rotated. It is computed from an anchor, K_n = Q(t_n − t_a) K_a, so
-//                    rounding never accumulates.
+//  - kRotating:      O(N), uniform update times t_j = t_n − (n − j)·dt, any grid. The kernel obeys
+//                    X(t + u) = Q(t) X(u) with Q(t) the orthogonal block rotation by 2π f_k t, so
+//                    R_n = Q(t_n) S_n Q(t_n)ᵀ with S_n = Σ_{m≤n} λᵐ X(−m·dt) X(−m·dt)ᵀ, and
+//                        K_n = Q(t_n) G_n,   G_n = (S_n + δI)⁻¹ X(0).
+//                    G_n depends on n only; it converges to G_∞ (the steady gain rotated back to
+//                    t = 0) as λⁿ. The rotation Q(t_n) is read off the kernel x_n itself (its
+//                    sin/cos pairs), so an update costs 4L multiply-adds and no sin/cos.
 //  - kPeriodicTable: O(N), uniform update times, commensurate grid (SPEC §2): one converged period of
 //                    the literal gains is tabulated at construction and indexed by n mod P.
-// The fast modes run the recursive update (solved to rounding level) through the start-up
-// transient and switch over once ‖K_n − Q K_{n−1}‖ ≤ steady_tolerance ‖K_n‖, a test that needs no
-// knowledge of the steady state, or at the latest after 37 correlation memories (λⁿ < 1e-16).
+// The start-up transient of the fast modes: S_n + δI = S_{n−1} + δI + λⁿ v vᵀ (v = X(−n·dt)) is an
+// exact rank-one update, so P_n = (S_n + δI)⁻¹ and G_n = P_n X(0) follow by Sherman–Morrison from
+// P_{−1} = I/δ in O(N²) per update (double precision; no forgetting is applied to P, so the
+// recursion does not amplify rounding the way exponentially weighted RLS does). It ends once
+// ‖G_n − G_{n−1}‖ ≤ steady_tolerance ‖G_n‖ (= ‖K_n − Q(dt) K_{n−1}‖, a test that needs no
+// knowledge of the steady state), or at the latest after 37 correlation memories (λⁿ < 1e-16).
+// With δ = 0 the recursion has no start; the fast modes then run the kRecursive update through the
+// transient (37 memories) and continue from its last gain rotated back to t = 0.
 #include <algorithm>
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -26,88 +33,16 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <string>
-#include <tuple>
 #include <vector>
 
+#include "phaselead/core/gain_params.hpp"
 #include "phaselead/core/harmonic_basis.hpp"
-#include "phaselead/detail/enum_names.hpp"
+#include "phaselead/core/periodic_gain_table.hpp"
 
 namespace phaselead {
-
-enum class GainUpdate { kReference, kRecursive, kRotating, kPeriodicTable };
-
-inline constexpr detail::EnumNames<GainUpdate, 4> kGainUpdateNames{{
-    {GainUpdate::kReference, "reference"},
-    {GainUpdate::kRecursive, "recursive"},
-    {GainUpdate::kRotating, "rotating"},
-    {GainUpdate::kPeriodicTable, "table"},
-}};
-
-inline const char* to_string(GainUpdate u) { return detail::name_of(kGainUpdateNames, u); }
-/// Throws std::invalid_argument naming the accepted spellings.
-inline GainUpdate gain_update_from_string(const std::string& s) {
-  if (const auto u = detail::value_named(kGainUpdateNames, s)) return *u;
-  throw std::invalid_argument("unknown update '" + s + "' (" + detail::names_list(kGainUpdateNames) + ")");
-}
-
-struct GainParams {
-  HarmonicGrid grid{};
-  double lambda = 0.98;             ///< correlation forgetting factor per update, (0, 1]
-  double delta = 0.1;               ///< regularisation δ ≥ 0 (δ = 0 needs R to become full rank)
-  double update_dt = 1e-3;          ///< [s] nominal time between updates (kRotating, kPeriodicTable)
-  GainUpdate update = GainUpdate::kRotating;
-  double steady_tolerance = 1e-11;  ///< relative ‖K − QK_prev‖ that ends the transient (fast modes)
-  double cg_tolerance = 1e-11;      ///< relative residual of the kRecursive solve
-  int cg_max_iterations = 16;       ///< per update (bounded time for real-time use)
-  int cg_refactor_interval = 64;    ///< kRecursive: updates between preconditioner refactorisations
-  std::size_t table_max_bytes = std::size_t{256} << 20;  ///< kPeriodicTable memory cap
-
-  void validate() const {
-    grid.validate();
-    if (!(lambda > 0.0 && lambda <= 1.0))
-      throw std::invalid_argument("lambda must be in (0, 1] (got " + std::to_string(lambda) + ")");
-    if (!(delta >= 0.0) || !std::isfinite(delta))
-      throw std::invalid_argument("delta must be >= 0 (got " + std::to_string(delta) + ")");
-    if (!(update_dt > 0.0) || !std::isfinite(update_dt))
-      throw std::invalid_argument("update_dt must be > 0 (got " + std::to_string(update_dt) + ")");
-    if (cg_max_iterations < 1) throw std::invalid_argument("cg_max_iterations must be >= 1");
-    if (cg_refactor_interval < 1) throw std::invalid_argument("cg_refactor_interval must be >= 1");
-  }
-};
-
-/// Period, in updates, of the kernel sequence X(n·dt): the smallest P with f_min·P·dt and
-/// df·P·dt both integers (to 1e-9). Returns 0 if there is none up to `max_period`.
-inline std::int64_t kernel_period(const HarmonicGrid& g, double dt, std::int64_t max_period) {
-  auto is_int = [](double v) { return std::abs(v - std::round(v)) < 1e-9 * std::max(1.0, std::abs(v)); };
-  for (std::int64_t p = 1; p <= max_period; ++p)
-    if (is_int(g.f_min * p * dt) && is_int(g.df * p * dt)) return p;
-  return 0;
-}
-
-/// One converged period of literal gains, K[n mod P] for the kernel times t_n = n·dt.
-/// Built once (heap) and shared between every sequence with the same parameters.
-template <typename Scalar, int L>
-struct PeriodicGainTable {
-  static constexpr int N = kernel_size_of(L);
-  std::int64_t period = 0;
-  int size = 0;
-  std::vector<Scalar> gains;  // period × size, row n is K[n]
-  double build_seconds = 0.0;
-  std::int64_t transient_updates = 0;  // literal updates before the steady state was reached
-  double closure_error = 0.0;          // ‖K_literal[P + n_c] − table[n_c mod P]‖ / ‖K‖ check
-
-  [[nodiscard]] const Scalar* row(std::int64_t n) const noexcept {
-    std::int64_t m = n % period;
-    if (m < 0) m += period;
-    return gains.data() + m * size;
-  }
-  static std::shared_ptr<const PeriodicGainTable> shared(const GainParams& p);
-};
 
 template <typename Scalar, int L = Eigen::Dynamic>
 class GainSequence {
@@ -117,23 +52,39 @@ class GainSequence {
   using Kernel = typename Basis::Kernel;
   using Matrix = Eigen::Matrix<Scalar, N, N>;
   using HalfVector = Eigen::Matrix<Scalar, L, 1>;
+  using Table = PeriodicGainTable<Scalar, L>;
 
-  explicit GainSequence(const GainParams& p) : p_(p), basis_(p.grid) {
+  /// `table` (kPeriodicTable only): a table built by its owner for the same parameters and shared
+  /// between sequences; without one, this sequence builds its own.
+  explicit GainSequence(const GainParams& p, std::shared_ptr<const Table> table = nullptr)
+      : p_(p), basis_(p.grid), dbasis_(p.grid) {
     p_.validate();
     const int n = basis_.size(), l = basis_.harmonics();
     x_ = Kernel::Zero(n);
     k_ = Kernel::Zero(n);
-    k_anchor_ = Kernel::Zero(n);
-    r_.setZero(n, n);
-    a_.setZero(n, n);
-    llt_ = Eigen::LLT<Matrix>(n);
-    res_ = Kernel::Zero(n);
-    z_ = Kernel::Zero(n);
-    dir_ = Kernel::Zero(n);
-    adir_ = Kernel::Zero(n);
-    rot_sin_ = HalfVector::Zero(l);
-    rot_cos_ = HalfVector::Zero(l);
-    if (p_.update == GainUpdate::kPeriodicTable) table_ = PeriodicGainTable<Scalar, L>::shared(p_);
+    g_steady_ = Kernel::Zero(n);
+    sherman_morrison_ = uses_uniform_time() && p_.delta > 0.0;
+    if (sherman_morrison_) {
+      pinv_.setZero(n, n);
+      g_ = DKernel::Zero(n);
+      v_ = DKernel::Zero(n);
+      u_ = DKernel::Zero(n);
+    } else {
+      r_.setZero(n, n);
+      a_.setZero(n, n);
+      llt_ = Eigen::LLT<Matrix>(n);
+      res_ = Kernel::Zero(n);
+      z_ = Kernel::Zero(n);
+      dir_ = Kernel::Zero(n);
+      adir_ = Kernel::Zero(n);
+      rot_sin_ = HalfVector::Zero(l);
+      rot_cos_ = HalfVector::Zero(l);
+    }
+    if (p_.update == GainUpdate::kPeriodicTable) {
+      if (table && (!table->built_for.same_uniform_gains(p_) || table->size != n))
+        throw std::invalid_argument("gain sequence: the periodic gain table was built for other parameters");
+      table_ = table ? std::move(table) : Table::build(p_);
+    }
     // The preconditioner must not go stale within the correlation memory 1/(1−λ): refresh it at
     // least every tenth of a memory (and at most every cg_refactor_interval updates).
     const double memory = p_.lambda < 1.0 ? 1.0 / (1.0 - p_.lambda) : 1e12;
@@ -145,7 +96,13 @@ class GainSequence {
   }
 
   void reset() noexcept {
-    r_.setZero();
+    if (sherman_morrison_) {
+      pinv_.setIdentity();
+      pinv_ /= p_.delta;  // P_{−1} = (δI)⁻¹
+      g_.setConstant(1.0 / p_.delta);
+      g_.segment(1, basis_.harmonics()).setZero();  // G_{−1} = X(0) / δ
+    }
+    if (!sherman_morrison_) r_.setZero();
     k_.setZero();
     steps_ = 0;
     steady_ = false;
@@ -160,10 +117,10 @@ class GainSequence {
     if (!first && uses_uniform_time() && std::abs(h - p_.update_dt) > 1e-9 + 1e-6 * p_.update_dt) ++irregular_;
     basis_.evaluate(t, x_);
     switch (p_.update) {
-      case GainUpdate::kReference: literal(); break;
-      case GainUpdate::kRecursive: recursive(h, first); break;
+      case GainUpdate::kReference: literal_step(); break;
+      case GainUpdate::kRecursive: recursive_step(h, first); break;
       case GainUpdate::kRotating:
-      case GainUpdate::kPeriodicTable: fast(t, h, first); break;
+      case GainUpdate::kPeriodicTable: fast_step(t, h, first); break;
     }
     t_prev_ = t;
     ++steps_;
@@ -174,18 +131,17 @@ class GainSequence {
   [[nodiscard]] const Basis& basis() const noexcept { return basis_; }
   [[nodiscard]] const GainParams& params() const noexcept { return p_; }
   [[nodiscard]] std::int64_t steps() const noexcept { return steps_; }
-  /// True once a fast mode has left the literal start-up transient.
+  /// True once a fast mode has left the start-up transient.
   [[nodiscard]] bool steady() const noexcept { return steady_; }
   /// Updates whose spacing differed from update_dt in a mode that assumes uniform time.
   [[nodiscard]] std::int64_t irregular_steps() const noexcept { return irregular_; }
   [[nodiscard]] std::int64_t cg_iterations() const noexcept { return cg_iterations_; }
-  [[nodiscard]] std::shared_ptr<const PeriodicGainTable<Scalar, L>> table() const { return table_; }
+  [[nodiscard]] std::shared_ptr<const Table> table() const { return table_; }
 
  private:
-  // The literal update in single precision is only accurate to ~1e-5: never ask for more.
-  [[nodiscard]] double steady_tolerance() const noexcept {
-    return std::max(p_.steady_tolerance, 1000.0 * static_cast<double>(Eigen::NumTraits<Scalar>::epsilon()));
-  }
+  using DKernel = Eigen::Matrix<double, N, 1>;
+  using DMatrix = Eigen::Matrix<double, N, N>;
+
   [[nodiscard]] bool uses_uniform_time() const noexcept {
     return p_.update == GainUpdate::kRotating || p_.update == GainUpdate::kPeriodicTable;
   }
@@ -195,7 +151,7 @@ class GainSequence {
     r_.noalias() += x_ * x_.transpose();  // eq. 7
   }
 
-  void literal() noexcept {
+  void literal_step() noexcept {
     update_correlation();
     a_ = r_;
     a_.diagonal().array() += Scalar(p_.delta);
@@ -204,9 +160,21 @@ class GainSequence {
     llt_.solveInPlace(k_);  // eq. 13 gain: (R + δI)⁻¹ x
   }
 
+  // out ← Q(t) g, Q(t) read off the kernel x_ = X(t): pair k of x_ is (sin, cos) of 2π f_k t.
+  template <typename In>
+  void rotate_by_kernel(const In& g, Kernel& out) const noexcept {
+    const int l = basis_.harmonics();
+    out[0] = static_cast<Scalar>(g[0]);
+    for (int k = 0; k < l; ++k) {
+      const Scalar sn = x_[1 + k], cs = x_[1 + l + k];
+      const Scalar s = static_cast<Scalar>(g[1 + k]), c = static_cast<Scalar>(g[1 + l + k]);
+      out[1 + k] = s * cs + c * sn;
+      out[1 + l + k] = c * cs - s * sn;
+    }
+  }
+
   // v ← Q(h) v: rotate every (sin, cos) pair of v by 2π f_k h.
-  template <typename Derived>
-  void rotate(double h, Eigen::MatrixBase<Derived>& v) noexcept {
+  void rotate(double h, Kernel& v) noexcept {
     basis_.rotation(h, rot_sin_, rot_cos_);
     const int l = basis_.harmonics();
     for (int k = 0; k < l; ++k) {
@@ -216,11 +184,11 @@ class GainSequence {
     }
   }
 
-  // Preconditioned CG on (R + δI) K = x. The preconditioner is an exact Cholesky factor of
-  // R + δI refreshed every cg_refactor_interval updates (one O(N³) factorisation amortised over
-  // the interval: O(N²) per update on average); R drifts little within an interval, so a couple of
-  // iterations reach the tolerance, whatever the timing.
-  void recursive(double h, bool first, bool transient = false) noexcept {
+  // kRecursive: preconditioned CG on (R + δI) K = x. The preconditioner is an exact Cholesky
+  // factor of R + δI refreshed every refactor interval (one O(N³) factorisation amortised over the
+  // interval: O(N²) per update on average); R drifts little within an interval, so a couple of
+  // iterations reach cg_tolerance, whatever the timing.
+  void recursive_step(double h, bool first) noexcept {
     update_correlation();
     const Scalar delta = Scalar(p_.delta);
     if (steps_ % refactor_interval_ == 0) {
@@ -234,18 +202,12 @@ class GainSequence {
     if (!first) rotate(h, k_);  // warm start: exact in the steady state with uniform timing
     res_.noalias() = x_ - r_ * k_;
     res_ -= delta * k_;
-    // In the fast modes' transient, solve to rounding level so the steady test below compares
-    // the rotated gain with the exact one, as the literal update would.
-    // (Never below what Scalar can resolve: float stops at ~1e-5 instead of iterating to the cap.)
+    // Never below what Scalar can resolve: float stops at ~1e-5 instead of iterating to the cap.
     const double eps = static_cast<double>(Eigen::NumTraits<Scalar>::epsilon());
-    const Scalar stop = Scalar(std::max(transient ? 1e-3 * steady_tolerance() : p_.cg_tolerance, 100.0 * eps)) * x_.norm();
-    if (!transient && res_.norm() <= stop) return;
+    const Scalar stop = Scalar(std::max(p_.cg_tolerance, 100.0 * eps)) * x_.norm();
+    if (res_.norm() <= stop) return;
     z_ = res_;
-    llt_.solveInPlace(z_);  // ≈ (R + δI)⁻¹ r = K_exact − Q K_prev
-    if (transient && static_cast<double>(z_.norm()) <= steady_tolerance() * static_cast<double>(k_.norm())) {
-      steady_ = true;  // the rotated gain is the gain: the start-up transient has decayed
-      return;
-    }
+    llt_.solveInPlace(z_);
     dir_ = z_;
     Scalar rz = res_.dot(z_);
     for (int it = 0; it < p_.cg_max_iterations; ++it) {
@@ -262,18 +224,43 @@ class GainSequence {
       dir_ = z_ + (rz_next / rz) * dir_;
       rz = rz_next;
     }
-    // With a badly conditioned R + δI the rounding noise of any solve can exceed the steady
-    // tolerance; the transient is O(λⁿ), so after 37 correlation memories (λⁿ < 1e-16) it has
-    // decayed whatever the test says.
-    if (transient && steps_ >= decay_steps_) steady_ = true;
   }
 
-  void fast(double t, double h, bool first) noexcept {
+  // One Sherman–Morrison step of the transient in the rotated frame (see the file comment):
+  // P ← P − c u uᵀ, G ← G − c (vᵀG) u with u = P v, c = λⁿ / (1 + λⁿ vᵀu). Returns ‖G_n − G_{n−1}‖.
+  double transient_step() noexcept {
+    dbasis_.evaluate(-static_cast<double>(steps_) * p_.update_dt, v_);
+    const double w = std::pow(p_.lambda, static_cast<double>(steps_));
+    u_.noalias() = pinv_.template selfadjointView<Eigen::Lower>() * v_;
+    const double c = w / (1.0 + w * v_.dot(u_));
+    const double dg = c * v_.dot(g_);
+    g_.noalias() -= dg * u_;
+    pinv_.template selfadjointView<Eigen::Lower>().rankUpdate(u_, -c);
+    return std::abs(dg) * u_.norm();
+  }
+
+  void fast_step(double t, double h, bool first) noexcept {
     if (!steady_) {
-      recursive(h, first, /*transient=*/true);
-      if (steady_) {
-        k_anchor_ = k_;
-        t_anchor_ = t;
+      if (sherman_morrison_) {
+        const double change = transient_step();
+        rotate_by_kernel(g_, k_);
+        // The recursion runs in double whatever Scalar is, so the double tolerance applies.
+        if (change <= p_.steady_tolerance * g_.norm() || steps_ >= decay_steps_) {
+          steady_ = true;  // the rotated gain is the gain: the start-up transient has decayed
+          g_steady_ = g_.template cast<Scalar>();
+        }
+      } else {  // δ = 0: the general update through the transient, then its gain rotated back to 0
+        recursive_step(h, first);
+        if (steps_ >= decay_steps_) {
+          steady_ = true;
+          const int l = basis_.harmonics();
+          g_steady_[0] = k_[0];
+          for (int k = 0; k < l; ++k) {  // Q(t)ᵀ K
+            const Scalar sn = x_[1 + k], cs = x_[1 + l + k];
+            g_steady_[1 + k] = k_[1 + k] * cs - k_[1 + l + k] * sn;
+            g_steady_[1 + l + k] = k_[1 + l + k] * cs + k_[1 + k] * sn;
+          }
+        }
       }
       return;
     }
@@ -281,32 +268,28 @@ class GainSequence {
       const auto n = static_cast<std::int64_t>(std::llround(t / p_.update_dt));
       k_ = Eigen::Map<const Kernel>(table_->row(n), basis_.size());
     } else {
-      k_ = k_anchor_;
-      rotate(t - t_anchor_, k_);
+      rotate_by_kernel(g_steady_, k_);
     }
   }
 
   GainParams p_;
   Basis basis_;
-  Kernel x_, k_, k_anchor_, res_, z_, dir_, adir_;
+  HarmonicBasis<double, L> dbasis_;
+  Kernel x_, k_, g_steady_, res_, z_, dir_, adir_;
   Matrix r_, a_;
   Eigen::LLT<Matrix> llt_;
+  DMatrix pinv_;
+  DKernel g_, v_, u_;
   HalfVector rot_sin_, rot_cos_;
-  std::shared_ptr<const PeriodicGainTable<Scalar, L>> table_;
-  double t_prev_ = 0.0, t_anchor_ = 0.0;
+  std::shared_ptr<const Table> table_;
+  double t_prev_ = 0.0;
   std::int64_t steps_ = 0, irregular_ = 0, cg_iterations_ = 0, refactor_interval_ = 1, decay_steps_ = 0;
-  bool steady_ = false;
+  bool steady_ = false, sherman_morrison_ = false;
 };
 
 template <typename Scalar, int L>
-std::shared_ptr<const PeriodicGainTable<Scalar, L>> PeriodicGainTable<Scalar, L>::shared(const GainParams& p) {
-  using Key = std::tuple<double, double, double, double, double, double, double>;
-  static std::mutex mutex;
-  static std::map<Key, std::weak_ptr<const PeriodicGainTable>> cache;
-  const Key key{p.grid.f_min, p.grid.f_max, p.grid.df, p.lambda, p.delta, p.update_dt, p.steady_tolerance};
-  std::lock_guard<std::mutex> lock(mutex);
-  if (auto hit = cache[key].lock()) return hit;
-
+std::shared_ptr<const PeriodicGainTable<Scalar, L>> PeriodicGainTable<Scalar, L>::build(const GainParams& p) {
+  p.validate();
   const int n = p.grid.kernel_size();
   const std::int64_t max_period =
       static_cast<std::int64_t>(p.table_max_bytes / (sizeof(Scalar) * static_cast<std::size_t>(n)));
@@ -319,6 +302,7 @@ std::shared_ptr<const PeriodicGainTable<Scalar, L>> PeriodicGainTable<Scalar, L>
   auto table = std::make_shared<PeriodicGainTable>();
   table->period = period;
   table->size = n;
+  table->built_for = p;
   table->gains.resize(static_cast<std::size_t>(period * n));
   // Build with the literal update in double from a cold start at t = 0.
   GainParams lit = p;
@@ -356,7 +340,6 @@ std::shared_ptr<const PeriodicGainTable<Scalar, L>> PeriodicGainTable<Scalar, L>
     table->closure_error = std::sqrt(num / std::max(den, 1e-300));
   }
   table->build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  cache[key] = table;
   return table;
 }
 

@@ -4,7 +4,11 @@
 //
 // Evaluated with two rotations instead of 2L sin/cos calls: θ_0 = 2π f_0 t and φ = 2π df t are
 // wrapped to [0, 2π) in double precision first (so hour-long runs keep full accuracy: the phase
-// never grows), then harmonic k+1 is harmonic k rotated by φ. Cost: 2 sincos + 4L multiply-adds.
+// never grows), then harmonic k+4 is harmonic k rotated by 4φ. The four interleaved chains
+// (harmonics 0..3 from θ_0 by φ, 4φ by two angle doublings) are independent, so they pipeline and
+// vectorise instead of waiting on one serial chain of L rotations; each chain is also 4× shorter,
+// so rounding accumulates over L/4 steps. Cost: 2 sincos (1 when f_min = df) + about 4L
+// multiply-adds.
 #include <Eigen/Core>
 #include <cmath>
 #include <numbers>
@@ -46,8 +50,18 @@ class HarmonicBasis {
   void evaluate(double t, Eigen::MatrixBase<Derived>& x) const noexcept {
     constexpr double two_pi = 2.0 * std::numbers::pi;
     const double th0 = two_pi * wrap_cycles(grid_.f_min * t);
-    const double phi = two_pi * wrap_cycles(grid_.df * t);
-    fill(std::sin(th0), std::cos(th0), std::sin(phi), std::cos(phi), x);
+    const double s0 = std::sin(th0), c0 = std::cos(th0);
+    double sp = s0, cp = c0;  // grids on multiples of df (f_min = df) need one sincos, not two
+    if (grid_.df != grid_.f_min) {
+      const double phi = two_pi * wrap_cycles(grid_.df * t);
+      sp = std::sin(phi);
+      cp = std::cos(phi);
+    }
+    x[0] = Scalar(1);
+    for_each_harmonic(s0, c0, sp, cp, [&x, l = harmonics_](int k, double s, double c) {
+      x[1 + k] = static_cast<Scalar>(s);
+      x[1 + l + k] = static_cast<Scalar>(c);
+    });
   }
 
   /// Writes the rotation that advances every kernel pair by a time step h: element k of
@@ -57,29 +71,38 @@ class HarmonicBasis {
     constexpr double two_pi = 2.0 * std::numbers::pi;
     const double th0 = two_pi * wrap_cycles(grid_.f_min * h);
     const double phi = two_pi * wrap_cycles(grid_.df * h);
-    double s = std::sin(th0), c = std::cos(th0);
-    const double sp = std::sin(phi), cp = std::cos(phi);
-    for (int k = 0; k < harmonics_; ++k) {
+    for_each_harmonic(std::sin(th0), std::cos(th0), std::sin(phi), std::cos(phi), [&](int k, double s, double c) {
       sin_out[k] = static_cast<Scalar>(s);
       cos_out[k] = static_cast<Scalar>(c);
-      const double s2 = s * cp + c * sp;
-      c = c * cp - s * sp;
-      s = s2;
-    }
+    });
   }
 
  private:
-  template <typename Derived>
-  void fill(double s, double c, double sp, double cp, Eigen::MatrixBase<Derived>& x) const noexcept {
-    const int l = harmonics_;
-    x[0] = Scalar(1);
-    for (int k = 0; k < l; ++k) {
-      x[1 + k] = static_cast<Scalar>(s);
-      x[1 + l + k] = static_cast<Scalar>(c);
-      const double s2 = s * cp + c * sp;  // rotate by φ: harmonic k -> k+1
-      c = c * cp - s * sp;
-      s = s2;
+  // Calls out(k, sin θ_k, cos θ_k) for every harmonic k, θ_k = θ_0 + kφ, given (sin, cos) of θ_0
+  // and φ: four chains rotated by 4φ, interleaved (see the file comment).
+  template <typename Out>
+  void for_each_harmonic(double s0, double c0, double sp, double cp, Out&& out) const noexcept {
+    constexpr int kChains = 4;
+    double s[kChains], c[kChains];
+    s[0] = s0;
+    c[0] = c0;
+    for (int j = 1; j < kChains; ++j) {  // harmonics 1..3: rotate by φ
+      s[j] = s[j - 1] * cp + c[j - 1] * sp;
+      c[j] = c[j - 1] * cp - s[j - 1] * sp;
     }
+    const double s2 = 2.0 * sp * cp, c2 = (cp - sp) * (cp + sp);  // 2φ
+    const double s4 = 2.0 * s2 * c2, c4 = (c2 - s2) * (c2 + s2);  // 4φ
+    const int l = harmonics_;
+    int k = 0;
+    for (; k + kChains <= l; k += kChains) {
+      for (int j = 0; j < kChains; ++j) out(k + j, s[j], c[j]);
+      for (int j = 0; j < kChains; ++j) {
+        const double sn = s[j] * c4 + c[j] * s4;
+        c[j] = c[j] * c4 - s[j] * s4;
+        s[j] = sn;
+      }
+    }
+    for (int j = 0; k < l; ++k, ++j) out(k, s[j], c[j]);
   }
 
   HarmonicGrid grid_;
