@@ -208,59 +208,37 @@ class SteadyOnePortBatch {
     }
     BatchScore out;
     out.sums.assign(readouts.size(), std::vector<ErrorSums>(static_cast<std::size_t>(b.signals())));
-    // kLanes signals side by side (element q of signal `lane` at q·kLanes + lane): every signal's
-    // arithmetic is its own, in its own order, but the lanes' chains of dependent additions run
-    // interleaved (and vectorise) instead of one after the other. Spare lanes of the last block
-    // repeat a signal and are not scored.
-    constexpr int kLanes = 4;
-    std::vector<double> w(static_cast<std::size_t>(n * kLanes)), v(w.size()), ct(static_cast<std::size_t>(n) * readouts.size());
-    for (std::size_t r = 0; r < readouts.size(); ++r)
-      for (int q = 0; q < n; ++q) ct[r * static_cast<std::size_t>(n) + static_cast<std::size_t>(q)] = c(q, static_cast<Eigen::Index>(r));
+    Eigen::VectorXd w(n), v(n);
     const double* rc = rot_c_.data();
     const double* rs = rot_s_.data();
     const double* kg = kgain.data();
-    for (int j0 = 0; j0 < b.signals(); j0 += kLanes) {
-      const int lanes = std::min(kLanes, b.signals() - j0);
-      const double* y[kLanes];
-      for (int k = 0; k < kLanes; ++k) y[k] = b.y.col(j0 + std::min(k, lanes - 1)).data();  // spare lanes: any data
-      std::fill(w.begin(), w.end(), 0.0);
+    for (int j = 0; j < b.signals(); ++j) {
+      const double* y = b.y.col(j).data();
+      w.setZero();
       double* wp = w.data();
       double* vp = v.data();
       for (int s = 0; s < T; ++s) {
         // V = Q_1ᵀ W̃ (rotate every pair by −Δt); prediction X(t_0)ᵀV = V_0 + Σ cos rows.
-        double pred[kLanes], e[kLanes];
-        for (int k = 0; k < kLanes; ++k) pred[k] = vp[k] = wp[k];
+        vp[0] = wp[0];
+        double pred = vp[0];
         for (int q = 0; q < l; ++q) {
-          const double cq = rc[q], sq = rs[q];
-          double* vs = vp + (1 + q) * kLanes;
-          double* vc = vp + (1 + l + q) * kLanes;
-          const double* ws = wp + (1 + q) * kLanes;
-          const double* wc = wp + (1 + l + q) * kLanes;
-          for (int k = 0; k < kLanes; ++k) {
-            const double sn = ws[k], cs = wc[k];
-            vs[k] = sn * cq - cs * sq;
-            const double cn = cs * cq + sn * sq;
-            vc[k] = cn;
-            pred[k] += cn;
-          }
+          const double sn = wp[1 + q], cs = wp[1 + l + q];
+          vp[1 + q] = sn * rc[q] - cs * rs[q];
+          const double cn = cs * rc[q] + sn * rs[q];
+          vp[1 + l + q] = cn;
+          pred += cn;
         }
-        for (int k = 0; k < kLanes; ++k) e[k] = y[k][s] - pred[k];
-        for (int q = 0; q < n; ++q)
-          for (int k = 0; k < kLanes; ++k) wp[q * kLanes + k] = alpha * vp[q * kLanes + k] + kg[q] * e[k];
+        const double e = y[s] - pred;
+        for (int q = 0; q < n; ++q) wp[q] = alpha * vp[q] + kg[q] * e;
         for (std::size_t r = 0; r < readouts.size(); ++r) {
           const int idx = s + readouts[r].delay;
           if (idx >= T || idx < first[r]) continue;
-          const double* cr = ct.data() + r * static_cast<std::size_t>(n);
-          double yl[kLanes] = {};
-          for (int q = 0; q < n; ++q)
-            for (int k = 0; k < kLanes; ++k) yl[k] += cr[q] * wp[q * kLanes + k];
-          for (int k = 0; k < lanes; ++k) {
-            const double ec = yl[k] - y[k][idx], ed = y[k][s] - y[k][idx];
-            auto& acc = out.sums[r][static_cast<std::size_t>(j0 + k)];
-            acc.comp += ec * ec;
-            acc.delayed += ed * ed;
-            ++acc.count;
-          }
+          const double yl = c.col(static_cast<Eigen::Index>(r)).dot(w);
+          const double ec = yl - y[idx], ed = y[s] - y[idx];
+          auto& acc = out.sums[r][static_cast<std::size_t>(j)];
+          acc.comp += ec * ec;
+          acc.delayed += ed * ed;
+          ++acc.count;
         }
       }
     }
