@@ -291,6 +291,15 @@ PY
   "$R" "$SCEN" --duration 8 --seed 4 --lcm-log "$OUT/run.lcmlog" --log-dir "$OUT/from_lcm" > "$OUT/wrong.txt" 2>&1 \
     && fail "a mismatched recording was accepted"
   grep -q "configuration hash" "$OUT/wrong.txt" || { cat "$OUT/wrong.txt"; fail "no reason for the mismatch"; }
+  # Read with another key, no log event verifies: refused, with the reason.
+  "$B/keygen/phaselead-keygen" "$OUT/other.key" > /dev/null || fail "phaselead-keygen"
+  PHASELEAD_KEY_FILE="$OUT/other.key" "$R" "$SCEN" "${ARGS[@]}" --lcm-log "$OUT/run.lcmlog" --log-dir "$OUT/from_lcm" \
+    > "$OUT/otherkey.txt" 2>&1 && fail "a recording was read with the wrong key"
+  grep -q "failed authentication" "$OUT/otherkey.txt" || { cat "$OUT/otherkey.txt"; fail "no reason for the wrong key"; }
+  # Without --key or --insecure the recording is not read at all.
+  env -u PHASELEAD_KEY_FILE "$R" "$SCEN" "${ARGS[@]}" --lcm-log "$OUT/run.lcmlog" --log-dir "$OUT/from_lcm" \
+    > "$OUT/nokey.txt" 2>&1 && fail "a recording was read without a key"
+  grep -q "insecure" "$OUT/nokey.txt" || { cat "$OUT/nokey.txt"; fail "no reason for the missing key"; }
   ;;
 follower_killed)
   # Kill -9 the follower at ~3 s: the leader must reach its zero-force safe state within

@@ -2,7 +2,7 @@
 // paper's figures beside ours, and optionally the in-process simulator on the same scenario,
 // overrides and seed (--compare-sim), with pass/fail tolerances for the integration tests.
 //   phaselead-report scenarios/X.toml --log-dir DIR [--duration S] [--set k=v] [--seed N]
-//                    [--compare-sim] [--tolerance-pct P] [--tolerance-pp Q] [--lcm-log FILE]
+//                    [--compare-sim] [--tolerance-pct P] [--tolerance-pp Q] [--lcm-log FILE --key K | --insecure]
 // Writes DIR/report.json and DIR/distributed_samples.csv (phaselead-sim's CSV columns).
 #include <filesystem>
 #include <iostream>
@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
                  "<prefix>LEADER_LOG/FOLLOWER_LOG when the run ends) instead of --log-dir's CSV files; "
                  "outputs still go to --log-dir");
   app.add_option("--channel-prefix", o.prefix, "LCM channel prefix of the recorded run (with --lcm-log)");
+  o.add_auth_to(app);  // --key / --insecure: how the recorded run's log events are checked (with --lcm-log)
   app.add_flag("--compare-sim", compare, "also run phaselead-sim's simulator on the same scenario and seed");
   app.add_option("--tolerance-pct", tol_pct,
                  "fail (exit 10) if a force-error / activation index differs from the simulator's by more "
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
                  "logs of a second run, same seed, compensator never switched on: adds phaselead-sim's "
                  "paired comparison (same after-window)");
   CLI11_PARSE(app, argc, argv);
+  std::int64_t security_rejections = 0;
   try {
     const sim::Scenario sc = load_distributed_scenario(o);
     const BilateralSimConfig& cfg = sc.bilateral;
@@ -56,7 +58,13 @@ int main(int argc, char** argv) {
     if (lcm_log.empty()) {
       dist = join_logs(o.log_dir, &unmatched);
     } else {
-      const StationLogs logs = read_station_logs(lcm_log, o.prefix);
+      const auto auth = o.authenticator("phaselead-report");
+      const StationLogs logs = read_station_logs(lcm_log, o.prefix, auth.get());
+      if (logs.rejected_events > 0) {
+        security_rejections = logs.rejected_events;
+        std::cerr << fmt::format("phaselead-report: SECURITY: {} log events in {} failed authentication and were "
+                                 "ignored (first: {})\n", logs.rejected_events, lcm_log, logs.first_rejection);
+      }
       const std::int64_t want = config_hash(sc.effective, cfg.duration_s);
       if (logs.config_hash != want)
         throw ToolError(fmt::format("{}: the recorded run's configuration hash {:016x} is not this scenario's {:016x} "
@@ -68,6 +76,7 @@ int main(int argc, char** argv) {
     j["scenario"] = sc.name;
     j["distributed"] = metrics_json(dist, cfg, sc.warmup_s);
     j["unmatched_ticks"] = unmatched;
+    j["rejected_log_events"] = security_rejections;  // failed authentication (--lcm-log), ignored
     const double t_on = cfg.leader_station.switch_on_s;
     if (compare) {
       const auto simr = run_simulation(cfg);
@@ -151,7 +160,7 @@ int main(int argc, char** argv) {
       std::cerr << "phaselead-report: " << err << "\n";
       return kExitWrite;
     }
-    return rc;
+    return security_rejections > 0 ? kExitSecurity : rc;
   } catch (const std::exception& e) {
     std::cerr << "phaselead-report: " << e.what() << "\n";
     return kExitUsage;

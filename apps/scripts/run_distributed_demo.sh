@@ -133,7 +133,7 @@ run_session "$OUT" "${ARGS[@]}"; R1=$?
 if [ -n "$LOGGER" ]; then
   sleep 0.2; kill -INT $LOGGER; wait $LOGGER
   echo "== run 1 recorded in $LCMLOG; its table again from the recording:"
-  echo "   $BUILD/apps/report/phaselead-report $SCEN ${ARGS[*]} --lcm-log $LCMLOG --log-dir $OUT/from_lcm_log"
+  echo "   PHASELEAD_KEY_FILE=${PHASELEAD_KEY_FILE:-} $BUILD/apps/report/phaselead-report $SCEN ${ARGS[*]} --lcm-log $LCMLOG --log-dir $OUT/from_lcm_log"
 fi
 [ $R1 = 0 ] || { echo "a station failed; see the logs above"; exit 1; }
 REPORT_EXTRA=()

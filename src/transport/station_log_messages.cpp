@@ -66,16 +66,24 @@ CsvTable to_table(const std::string& where, const Assembly& a) {
 
 }  // namespace
 
-StationLogs read_station_logs(const std::string& path, const std::string& prefix) {
+StationLogs read_station_logs(const std::string& path, const std::string& prefix, const MessageAuthenticator* auth) {
   lcm::LogFile log(path, "r");
   if (!log.good()) throw ToolError(fmt::format("{}: cannot open the LCM log", path));
   const std::string chl = station_log_channel(prefix, true), chf = station_log_channel(prefix, false);
   std::map<std::pair<bool, std::int64_t>, Assembly> by;  // (leader?, instance) -> chunks
-  std::int64_t order = 0, events = 0;
+  std::int64_t order = 0, events = 0, rejected = 0;
+  std::string first;
   while (const lcm::LogEvent* e = log.readNextEvent()) {
     ++events;
     const bool leader = e->channel == chl;
     if (!leader && e->channel != chf) continue;
+    if (auth) {  // the tag first, before anything of the event is decoded
+      const Reject r = auth->check_encoded(e->data, static_cast<std::size_t>(e->datalen));
+      if (r != Reject::accepted) {
+        if (rejected++ == 0) first = fmt::format("event {} on {}: {}", e->eventnum, e->channel, to_string(r));
+        continue;
+      }
+    }
     phaselead_lcm::lcmt_station_log m;
     if (m.decode(e->data, 0, e->datalen) != e->datalen)
       throw ToolError(fmt::format("{}: event {} on {} does not decode as lcmt_station_log", path, e->eventnum, e->channel));
@@ -107,6 +115,8 @@ StationLogs read_station_logs(const std::string& path, const std::string& prefix
     }
   }
   StationLogs out;
+  out.rejected_events = rejected;
+  out.first_rejection = first;
   for (bool leader : {true, false}) {
     const Assembly* best = nullptr;
     std::int64_t seen = 0;
@@ -119,6 +129,7 @@ StationLogs read_station_logs(const std::string& path, const std::string& prefix
     if (!best) {
       std::string why = seen ? "its chunks do not cover every row (chunks lost by the logger?)"
                              : fmt::format("none of its {} events is on that channel", events);
+      if (rejected) why += fmt::format("; {} log events failed authentication (first: {}; the run's key?)", rejected, first);
       throw ToolError(fmt::format("{}: no complete {} (the station publishes it when its run ends): {}", path, ch, why));
     }
     (leader ? out.leader : out.follower) = to_table(path + ":" + ch, *best);

@@ -22,10 +22,16 @@ int publish_station_log(LcmComm& comm, bool leader, const CsvTable& table, std::
 struct StationLogs {
   CsvTable leader, follower;
   std::int64_t config_hash = 0;
+  std::int64_t rejected_events = 0;  ///< log events on the log channels whose tag did not verify (ignored)
+  std::string first_rejection;       ///< what the first of them was (empty: none)
 };
 
 /// The leader's and the follower's logs from an lcm-logger file: per role the last instance whose
-/// chunks cover every row. Throws ToolError naming the file when a log is missing or incomplete.
-StationLogs read_station_logs(const std::string& lcm_log_path, const std::string& prefix = "PHASELEAD_");
+/// chunks cover every row. With `auth` only events whose tag verifies are used (the others are
+/// counted in rejected_events and ignored: a recording holds whatever was on the network);
+/// null = an --insecure run's recording. Throws ToolError naming the file when a log is missing
+/// or incomplete.
+StationLogs read_station_logs(const std::string& lcm_log_path, const std::string& prefix,
+                              const MessageAuthenticator* auth);
 
 }  // namespace phaselead::tools
