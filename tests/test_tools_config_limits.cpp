@@ -5,7 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
+#include <string_view>
 
 #include "config/cli_checks.hpp"
 #include "config/csv.hpp"
@@ -160,24 +162,41 @@ TEST(ConfigLimits, CliNumbersAreFiniteAndInRange) {
   EXPECT_TRUE(parse({}));
 }
 
-// The reactive operator's keys are in the documented table (`phaselead-sim --list-keys`) and
-// every numeric one is range-checked with a message that names it.
-TEST(ConfigLimits, OperatorReactionKeysAreDocumentedAndChecked) {
-  int numeric = 0;
-  for (const auto& k : operator_reaction_keys()) {
-    if (k == "model" || k == "task") continue;
-    ++numeric;
-    EXPECT_NO_THROW(key_range("operator", k)) << k << " has no documented range";
+// Every documented numeric key (`phaselead-sim --list-keys`), read from its section of a scenario,
+// rejects NaN, a huge and a hugely negative value with a message naming file, section and key:
+// no loader reads a number around the checked reader (config/toml_reader.hpp).
+TEST(ConfigLimits, EveryDocumentedNumberIsCheckedWhereItIsRead) {
+  const std::map<std::string_view, std::string> section{{"device", "devices.leader"}, {"delay", "delay.both"}};
+  int keys = 0;
+  for (const auto& r : key_ranges()) {
+    const auto it = section.find(r.table);
+    const std::string sec = it != section.end() ? it->second : std::string(r.table);
+    ++keys;
     for (const char* bad : {"nan", "-1e300", "1e300"}) {
-      const std::string s = write_file("op.toml", "[scenario]\nduration_s = 1\n[operator]\nmodel = \"reactive\"\n" + k +
-                                                      " = " + bad + "\n");
-      try {
-        load_scenario(s);
-        ADD_FAILURE() << k << " = " << bad << " was accepted";
-      } catch (const ToolError& e) {
-        EXPECT_NE(std::string(e.what()).find(k), std::string::npos) << e.what();
-      }
+      const std::string k = sec + "." + std::string(r.key);
+      const std::string msg = load_error(k + "=" + bad);
+      ASSERT_FALSE(msg.empty()) << k << " = " << bad << " was accepted";
+      EXPECT_NE(msg.find(kScenario + " [" + sec + "]: " + std::string(r.key) + " = "), std::string::npos) << msg;
+      EXPECT_NE(msg.find("out of range"), std::string::npos) << msg;
     }
   }
-  EXPECT_EQ(numeric, 13);
+  EXPECT_GE(keys, 90);
+}
+
+// Every documented choice key rejects a name outside its enum's table, listing the accepted
+// names (the same list --list-keys prints), and its documented fallback is one of them.
+TEST(ConfigLimits, EveryDocumentedChoiceIsCheckedWhereItIsRead) {
+  const std::map<std::string_view, std::string> section{{"delay", "delay.both"}};
+  int keys = 0;
+  for (const auto& c : choice_keys()) {
+    const auto it = section.find(c.table);
+    const std::string sec = it != section.end() ? it->second : std::string(c.table);
+    const std::string msg = load_error(sec + "." + std::string(c.key) + "=\"bogus\"");
+    EXPECT_NE(msg.find(kScenario + " [" + sec + "]: unknown " + std::string(c.key) + " 'bogus' (accepted: " + c.choices + ")"),
+              std::string::npos) << msg;
+    EXPECT_NE(("|" + c.choices + "|").find("|" + std::string(c.fallback) + "|"), std::string::npos) << c.key;
+    ++keys;
+  }
+  EXPECT_GE(keys, 11);
+  EXPECT_THROW(choice_key("compensator", "no_such_key"), std::logic_error);
 }

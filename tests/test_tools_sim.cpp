@@ -126,7 +126,7 @@ TEST(ToolsSim, DelayConfigRoundTrip) {
   EXPECT_DOUBLE_EQ(q.jitter_ms, 2.0);
   toml::table bad;
   bad.insert("profil", "constant");
-  EXPECT_THROW(delay_params_from_toml(bad), std::invalid_argument);
+  EXPECT_THROW_MESSAGE(delay_params_from_toml(bad), ToolError, "delay config: unknown key 'profil' (accepted: profile,");
 }
 
 // The tools read a trace file (header, '#' comments) into DelayParams::trace; the library model

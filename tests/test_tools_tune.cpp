@@ -181,26 +181,43 @@ TEST(ToolsTune, BadFilesGiveOneLineErrors) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(ToolsTune, TunedParameterFileLoads) {
+// The tuned defaults live in one place, the library's RbmflcParams{} / CompensatorParams{}: the
+// "default" and "tuned" presets are built from them (at any rate, as memories) and the committed
+// scenarios/params/tuned.toml loads to exactly the same values.
+TEST(ToolsTune, TunedDefaultsAreStoredOnce) {
   const auto path = std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/params/tuned.toml";
   ASSERT_TRUE(std::filesystem::exists(path)) << path << " (the committed tuned preset) is missing";
-  const CompensatorParams p = load_params_file(path, 1e-3);
-  EXPECT_NO_THROW(p.validate());
-  EXPECT_GT(p.rbmflc.alpha, 0.9);
-  EXPECT_LT(p.rbmflc.alpha, 1.0);
-  EXPECT_GE(p.xi, 0.0);
-  // The "tuned" preset (= "default") is the committed file.
-  for (const char* name : {"tuned", "default"}) {
-    const CompensatorParams q = preset(name, 1e-3);
-    EXPECT_NEAR(q.rbmflc.alpha, p.rbmflc.alpha, 1e-12) << name;
-    EXPECT_NEAR(q.rbmflc.lambda, p.rbmflc.lambda, 1e-12) << name;
-    EXPECT_NEAR(q.rbmflc.delta, p.rbmflc.delta, 1e-15) << name;
-    EXPECT_DOUBLE_EQ(q.rbmflc.grid.f_max, p.rbmflc.grid.f_max) << name;
-    EXPECT_DOUBLE_EQ(q.xi, p.xi) << name;
+  auto expect_same = [](const CompensatorParams& a, const CompensatorParams& b, const std::string& what) {
+    EXPECT_EQ(a.rbmflc.grid.f_min, b.rbmflc.grid.f_min) << what;
+    EXPECT_EQ(a.rbmflc.grid.f_max, b.rbmflc.grid.f_max) << what;
+    EXPECT_EQ(a.rbmflc.grid.df, b.rbmflc.grid.df) << what;
+    EXPECT_EQ(a.rbmflc.lambda, b.rbmflc.lambda) << what;
+    EXPECT_EQ(a.rbmflc.alpha, b.rbmflc.alpha) << what;
+    EXPECT_EQ(a.rbmflc.delta, b.rbmflc.delta) << what;
+    EXPECT_EQ(a.rbmflc.update_dt, b.rbmflc.update_dt) << what;
+    EXPECT_EQ(a.rbmflc.update, b.rbmflc.update) << what;
+    EXPECT_EQ(a.rbmflc.steady_tolerance, b.rbmflc.steady_tolerance) << what;
+    EXPECT_EQ(a.rbmflc.cg_tolerance, b.rbmflc.cg_tolerance) << what;
+    EXPECT_EQ(a.rbmflc.cg_max_iterations, b.rbmflc.cg_max_iterations) << what;
+    EXPECT_EQ(a.xi, b.xi) << what;
+    EXPECT_EQ(a.decimation, b.decimation) << what;
+  };
+  const CompensatorParams library{};  // RbmflcParams{} at 1 kHz
+  const CompensatorParams file = load_params_file(path, 1e-3);
+  EXPECT_NO_THROW(file.validate());
+  expect_same(file, library, "tuned.toml vs the library default");
+  for (const char* name : {"tuned", "default"}) expect_same(preset(name, 1e-3), library, name);
+  // Memory form: the same memory at other sample rates, and the file agrees there too.
+  for (const double dt : {2e-3, 5e-4}) {
+    const CompensatorParams r = preset("tuned", dt);
+    EXPECT_NEAR(time_constant_from_factor(r.rbmflc.alpha, dt), time_constant_from_factor(library.rbmflc.alpha, 1e-3), 1e-6);
+    EXPECT_NEAR(time_constant_from_factor(r.rbmflc.lambda, dt), time_constant_from_factor(library.rbmflc.lambda, 1e-3), 1e-9);
+    expect_same(preset("default", dt), r, "default vs tuned");
+    const CompensatorParams f = load_params_file(path, dt);
+    EXPECT_NEAR(f.rbmflc.alpha, r.rbmflc.alpha, 1e-15);
+    EXPECT_NEAR(f.rbmflc.lambda, r.rbmflc.lambda, 1e-15);
   }
-  // Memory form: the same memory at another sample rate.
-  const CompensatorParams r = preset("tuned", 2e-3);
-  EXPECT_NEAR(time_constant_from_factor(r.rbmflc.alpha, 2e-3), time_constant_from_factor(p.rbmflc.alpha, 1e-3), 1e-6);
+  EXPECT_THROW_MESSAGE(preset("fast", 1e-3), ToolError, "unknown preset 'fast' (accepted: default|tuned|hand|paper)");
 }
 
 // Issue 9: tuning over a mixture of corpus kinds, the NC pooled per kind, mean or worst kind.

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   if (list_keys) {
     for (const auto& r : key_ranges()) std::cout << fmt::format("{:<12} {:<22} {}\n", r.table, r.key, describe(r));
     for (const auto& c : choice_keys())
-      std::cout << fmt::format("{:<12} {:<22} {} ({})\n", c.table, c.key, c.choices, c.meaning);
+      std::cout << fmt::format("{:<12} {:<22} {} (default {}; {})\n", c.table, c.key, c.choices, c.fallback, c.meaning);
     return 0;
   }
   if (scenario.empty()) {

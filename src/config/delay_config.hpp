@@ -22,7 +22,7 @@ namespace phaselead::tools {
 /// `base_dir` resolves a relative trace path.
 /// Numbers must be finite and within their documented ranges (config/key_ranges.hpp, table
 /// "delay"); a trace must be a regular, non-empty file of at most kMaxTraceBytes. Errors throw
-/// std::invalid_argument "<where>: ..." (where: e.g. "FILE [delay.both]").
+/// ToolError "<where>: ..." (where: e.g. "FILE [delay.both]"; config/toml_reader.hpp).
 DelayParams delay_params_from_toml(const toml::table& t, const DelayParams& defaults = {},
                                    const std::string& base_dir = ".", const std::string& where = "delay config");
 

@@ -3,10 +3,16 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
-#include "config/csv.hpp"
+#include "config/operator_config.hpp"
+#include "config/params_io.hpp"
+#include "config/sim_scenario.hpp"
+#include "phaselead/compensation/delay_compensator.hpp"
+#include "phaselead/network/delay_models.hpp"
+#include "phaselead/stations/compensator_mode.hpp"
 
 namespace phaselead::tools {
 
@@ -111,21 +117,45 @@ constexpr std::array kRanges{
     KeyRange{"rbmflc", "cg_tolerance",    0.0,     1.0,      true,  false, ""},
     KeyRange{"rbmflc", "cg_max_iterations", 1.0,   1e6,      false, true,  ""},
 };
-constexpr std::array kChoices{
-    ChoiceKey{"scenario", "mode", "bilateral | unilateral", "the bilateral teleoperator or one delayed position signal"},
-    ChoiceKey{"compensator", "mode", "one_port | two_port | none", "where the force channel's compensator runs (none: delayed force)"},
-    ChoiceKey{"compensator", "predictor", "rbmflc | adaptive",
-              "one-port force predictor: the paper's R-BMFLC ([rbmflc]) or the self-adapting bank (bilateral only)"},
-    ChoiceKey{"compensator", "delay_estimate", "measured | filtered | configured", "the R-BMFLC one-port's horizon"},
-    ChoiceKey{"operator", "model", "fixed | reactive", "SPEC 6 arm, or co-contraction + reaction loop"},
-    ChoiceKey{"operator", "task", "point_to_point | tap | press_and_hold", "the operator's intention"},
-    ChoiceKey{"delay", "profile", "constant | triangular | trace", "the delay model of a direction"},
-};
 // clang-format on
 }  // namespace
 
 std::span<const KeyRange> key_ranges() noexcept { return kRanges; }
-std::span<const ChoiceKey> choice_keys() noexcept { return kChoices; }
+namespace {
+template <class E, std::size_t N>
+ChoiceKey choice(std::string_view table, std::string_view key, const detail::EnumNames<E, N>& names, E dflt,
+                 std::string_view meaning) {
+  return {table, key, detail::names_list(names), detail::name_of(names, dflt), meaning};
+}
+}  // namespace
+
+std::span<const ChoiceKey> choice_keys() {
+  // The names come from each enum's name table, the one place they are spelled.
+  static const std::vector<ChoiceKey> keys{
+      choice("scenario", "mode", sim::kScenarioModeNames, sim::ScenarioMode::bilateral,
+             "the bilateral teleoperator or one delayed position signal"),
+      choice("compensator", "mode", kCompensatorModeNames, CompensatorMode::one_port,
+             "where the force channel's compensator runs (none: delayed force)"),
+      choice("compensator", "predictor", kCompensatorPredictorNames, CompensatorPredictor::rbmflc,
+             "one-port force predictor: the paper's R-BMFLC ([rbmflc]) or the self-adapting bank (bilateral only)"),
+      choice("compensator", "delay_estimate", kDelayEstimateNames, DelayEstimate::kMeasured,
+             "the R-BMFLC one-port's horizon"),
+      choice("operator", "model", kOperatorModelNames, OperatorModel::fixed, "SPEC 6 arm, or co-contraction + reaction loop"),
+      choice("operator", "task", kOperatorTaskNames, OperatorTask::point_to_point, "the operator's intention"),
+      choice("delay", "profile", kDelayProfileNames, DelayProfile::constant, "the delay model of a direction"),
+      choice("delay", "jitter", kJitterKindNames, JitterKind::none, "random delay added to each message"),
+      choice("delay", "loss", kLossKindNames, LossKind::none, "which messages are lost"),
+      choice("rbmflc", "update", kGainUpdateNames, GainUpdate::kRotating, "how the R-BMFLC gain is computed (README)"),
+      choice("rbmflc", "preset", kPresetNames, Preset::kDefault, "base values the other [rbmflc] keys overlay"),
+  };
+  return keys;
+}
+
+const ChoiceKey& choice_key(std::string_view table, std::string_view key) {
+  for (const auto& c : choice_keys())
+    if (c.table == table && c.key == key) return c;
+  throw std::logic_error(fmt::format("no documented choices for [{}] {}", table, key));
+}
 
 const KeyRange& key_range(std::string_view table, std::string_view key) {
   for (const auto& r : kRanges)

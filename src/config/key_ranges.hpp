@@ -33,14 +33,20 @@ double checked_value(const KeyRange& r, double v, const std::string& where);
 /// "[lo, hi]" / "(lo, hi]" with the unit, for messages and --list-keys.
 std::string describe(const KeyRange& r);
 
-/// A key whose value is one of a few names (the loaders reject anything else, naming the choices).
+/// A key whose value is one of a few names: an enum's name table (phaselead/detail/enum_names.hpp)
+/// read with TomlReader::choice, which rejects anything else, naming the choices.
 struct ChoiceKey {
   std::string_view table, key;
-  std::string_view choices;  ///< "a | b | c", default first
+  std::string choices;        ///< "a|b|c", the enum's table
+  std::string_view fallback;  ///< the value when the key is absent
   std::string_view meaning;
 };
 
-/// The choice keys, for `phaselead-sim --list-keys`.
-std::span<const ChoiceKey> choice_keys() noexcept;
+/// The choice keys, for `phaselead-sim --list-keys` and TomlReader::choice (which refuses an
+/// undocumented one).
+std::span<const ChoiceKey> choice_keys();
+
+/// The choice key `table.key`; throws std::logic_error for one that is not documented (a bug).
+const ChoiceKey& choice_key(std::string_view table, std::string_view key);
 
 }  // namespace phaselead::tools

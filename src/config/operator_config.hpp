@@ -4,26 +4,30 @@
 // contact_stiffness, contact_damping, reaction_ms, anticipation_ms, activation_ms,
 // deactivation_ms, contact_threshold_N, force_gain, max_correction_m, modulation_N,
 // modulation_hz, press_speed, wall_stiffness_estimate (default: the scenario's wall).
-// Ranges are checked by OperatorReactionParams::validate() when the scenario is validated.
+// Numbers are range-checked on read (key_ranges.cpp, table "operator"); the cross-checks by
+// OperatorReactionParams::validate() when the scenario is validated.
 #include <string>
-#include <vector>
 
+#include "config/toml_reader.hpp"
+#include "phaselead/detail/enum_names.hpp"
 #include "phaselead/devices/operator_reaction.hpp"
 
-namespace toml {
-inline namespace v3 {
-class table;
-}
-}  // namespace toml
 
 namespace phaselead::tools {
 
-/// Keys read here (the scenario reader accepts them in [operator]).
-const std::vector<std::string>& operator_reaction_keys();
+/// [operator] model: the SPEC §6 arm alone, or with the reaction loop (OperatorReactionParams::enabled).
+enum class OperatorModel { fixed, reactive };
+inline constexpr detail::EnumNames<OperatorModel, 2> kOperatorModelNames{{
+    {OperatorModel::fixed, "fixed"}, {OperatorModel::reactive, "reactive"}}};
 
-/// Reads the keys above from the [operator] table `t` (may be null). `task` receives the task
-/// name. Throws ToolError (with `where`) for a wrong type or an unknown model / task name.
-void read_operator_reaction(const toml::table* t, const std::string& where, OperatorReactionParams& q,
-                            std::string& task);
+/// [operator] task: the operator's intention (a label of the run; Scenario::operator_task).
+enum class OperatorTask { point_to_point, tap, press_and_hold };
+inline constexpr detail::EnumNames<OperatorTask, 3> kOperatorTaskNames{{
+    {OperatorTask::point_to_point, "point_to_point"}, {OperatorTask::tap, "tap"},
+    {OperatorTask::press_and_hold, "press_and_hold"}}};
+
+/// Reads the keys above from the [operator] table through `r` (which the scenario reader also
+/// reads the arm's keys with); `task` receives the task name.
+void read_operator_reaction(TomlReader& r, OperatorReactionParams& q, std::string& task);
 
 }  // namespace phaselead::tools

@@ -3,7 +3,7 @@
 // phaselead-compensate, phaselead-sim, the leader and the follower load with --params).
 //
 //   [rbmflc]
-//   preset = "default"        # base values: "default" (= "tuned", phaselead-tune), "hand", "paper" (literal)
+//   preset = "default"        # base values (kPresetNames): "default", "tuned", "hand", "paper"
 //   f_min = 0.1               # [Hz]
 //   f_max = 3.0               # [Hz]
 //   df = 0.1                  # [Hz]
@@ -19,6 +19,7 @@
 #include <string>
 
 #include "phaselead/compensation/delay_compensator.hpp"
+#include "phaselead/detail/enum_names.hpp"
 
 namespace toml {
 inline namespace v3 {
@@ -28,11 +29,23 @@ class table;
 
 namespace phaselead::tools {
 
-/// Named base parameters: "default" (= "tuned", from phaselead-tune), "tuned", "hand" (the earlier
-/// hand-picked default), "paper". Throws ToolError for an unknown name.
+/// Named base parameters. "default" is the library's default (RbmflcParams{}, CompensatorParams{}):
+/// the name files use to follow the library when it is retuned. "tuned" is phaselead-tune's
+/// result (scenarios/params/tuned.toml); today the library's default IS that result, so the two
+/// give the same values (a test checks it, and that the shipped file loads to them). "hand": the
+/// earlier hand-picked memories (RbmflcParams::hand(), ξ = 1.2). "paper": the paper's values
+/// taken literally (RbmflcParams::paper(), per-update factors at any rate, ξ = 1.2).
+/// Memories (default, tuned, hand) are kept at any sample rate (eq. 11).
+enum class Preset { kDefault, kTuned, kHand, kPaper };
+inline constexpr detail::EnumNames<Preset, 4> kPresetNames{{
+    {Preset::kDefault, "default"}, {Preset::kTuned, "tuned"}, {Preset::kHand, "hand"}, {Preset::kPaper, "paper"}}};
+
+/// The preset at update period `sample_dt`.
+CompensatorParams preset(Preset which, double sample_dt);
+/// The preset named `name`; throws ToolError for an unknown name, listing the accepted ones.
 CompensatorParams preset(const std::string& name, double sample_dt);
-/// Names accepted by preset().
-const char* preset_names();
+/// "default|tuned|hand|paper".
+std::string preset_names();
 
 /// Overlays the keys of an [rbmflc] table on `p` (sample_dt: the source sample period, used for
 /// the memory form and update_dt = sample_dt × decimation). Unknown keys are errors.

@@ -8,13 +8,13 @@
 
 #include <fmt/format.h>
 
-#include "config/csv.hpp"
 #include "config/delay_config.hpp"
 #include "config/operator_config.hpp"
 #include "config/input_file.hpp"
 #include "config/key_ranges.hpp"
 #include "config/memory_budget.hpp"
 #include "config/params_io.hpp"
+#include "config/toml_reader.hpp"
 
 namespace phaselead::tools::sim {
 
@@ -22,78 +22,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Strict reader for one table: every key must be consumed, else "unknown key".
-class Reader {
- public:
-  /// `table`: the key_ranges() table of this section's numeric keys.
-  Reader(const toml::table* t, std::string where, const char* table)
-      : t_(t), where_(std::move(where)), table_(table) {}
-  bool has(const char* k) const { return t_ && t_->contains(k); }
-  /// Reads a number, finite and within its documented range (config/key_ranges.hpp).
-  void num(const char* k, double& out) {
-    mark(k);
-    const KeyRange& range = key_range(table_, k);
-    if (!t_) return;
-    if (auto n = t_->get(k)) {
-      if (auto v = n->value<double>()) { out = checked_value(range, *v, where_); return; }
-      throw ToolError(fmt::format("{}: {} must be a number", where_, k));
-    }
-  }
-  void integer(const char* k, int& out) {
-    double d = out;
-    num(k, d);
-    out = static_cast<int>(d);  // whole and in range: checked by num()
-  }
-  void u64(const char* k, std::uint64_t& out) {
-    double d = static_cast<double>(out);
-    num(k, d);
-    out = static_cast<std::uint64_t>(d);
-  }
-  void boolean(const char* k, bool& out) {
-    mark(k);
-    if (!t_) return;
-    if (auto n = t_->get(k)) {
-      if (auto v = n->value<bool>()) { out = *v; return; }
-      throw ToolError(fmt::format("{}: {} must be true or false", where_, k));
-    }
-  }
-  void str(const char* k, std::string& out) {
-    mark(k);
-    if (!t_) return;
-    if (auto n = t_->get(k)) {
-      if (auto v = n->value<std::string>()) { out = *v; return; }
-      throw ToolError(fmt::format("{}: {} must be a string", where_, k));
-    }
-  }
-  void skip(const char* k) { mark(k); }
-  void finish() const {
-    if (!t_) return;
-    for (auto&& [k, v] : *t_)
-      if (!seen_.count(std::string(k.str())))
-        throw ToolError(fmt::format("{}: unknown key '{}'", where_, k.str()));
-  }
-
- private:
-  void mark(const char* k) { seen_.insert(k); }
-  const toml::table* t_;
-  std::string where_;
-  const char* table_;
-  std::set<std::string> seen_;
-};
-
 const toml::table* sub(const toml::table& t, const char* k) { return t[k].as_table(); }
 
-void read_device(Reader r, SimDeviceParams& d) {
-  r.num("mass", d.mass);
-  r.num("viscous", d.viscous);
-  r.num("force_max", d.force_max);
-  r.num("encoder_resolution", d.encoder_resolution);
-  r.num("velocity_cutoff_hz", d.velocity_cutoff_hz);
+void read_device(TomlReader r, SimDeviceParams& d) {
+  r.number("mass", d.mass);
+  r.number("viscous", d.viscous);
+  r.number("force_max", d.force_max);
+  r.number("encoder_resolution", d.encoder_resolution);
+  r.number("velocity_cutoff_hz", d.velocity_cutoff_hz);
   r.boolean("force_sensor", d.force_sensor);
-  r.num("force_noise_std", d.force_noise_std);
-  r.integer("substeps", d.substeps);
-  r.num("home", d.home);
-  r.str("name", d.name);
+  r.number("force_noise_std", d.force_noise_std);
+  r.number("substeps", d.substeps);
+  r.number("home", d.home);
+  r.text("name", d.name);
   r.skip("source");  // documentation only
   r.finish();
 }
@@ -105,15 +46,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.path = path;
   s.base_dir = fs::path(path).parent_path().string();
   if (s.base_dir.empty()) s.base_dir = ".";
-  check_input_file(path, kMaxTomlBytes, "scenario");
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw ToolError(fmt::format("{}: {}", path, e.description()));
-  } catch (const std::exception& e) {
-    throw ToolError(fmt::format("{}: {}", path, e.what()));
-  }
+  toml::table root = parse_toml_file(path, "scenario");
   if (root.empty()) throw ToolError(fmt::format("{}: no settings (only comments or blank lines)", path));
   for (const auto& o : overrides) apply_override(root, o);
   s.effective = root;
@@ -129,19 +62,19 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   BilateralSimConfig& c = s.bilateral;
   double dt = 1e-3;
   {
-    Reader r(sub(root, "scenario"), where("scenario"), "scenario");
-    r.str("name", s.name);
-    r.str("description", s.description);
-    r.str("paper_figure", s.paper_figure);
-    r.str("mode", s.mode);
-    r.num("duration_s", c.duration_s);
-    r.num("dt", dt);
-    r.u64("seed", s.seed);
-    r.num("warmup_s", s.warmup_s);
+    TomlReader r(sub(root, "scenario"), where("scenario"), "scenario");
+    r.text("name", s.name);
+    r.text("description", s.description);
+    r.text("paper_figure", s.paper_figure);
+    ScenarioMode mode = ScenarioMode::bilateral;
+    r.choice("mode", kScenarioModeNames, mode);
+    s.mode = detail::name_of(kScenarioModeNames, mode);
+    r.number("duration_s", c.duration_s);
+    r.number("dt", dt);
+    r.number("seed", s.seed);
+    r.number("warmup_s", s.warmup_s);
     r.finish();
-    if (s.mode != "bilateral" && s.mode != "unilateral")
-      throw ToolError(fmt::format("{}: mode must be bilateral or unilateral", where("scenario")));
-    if (!(dt > 0)) throw ToolError(fmt::format("{}: dt must be > 0", where("scenario")));
+    if (!(dt > 0)) r.fail("dt must be > 0");
   }
   if (s.name.empty()) s.name = fs::path(path).stem().string();
   c.dt = dt;
@@ -150,53 +83,46 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
   // devices: file first, then inline overrides
   if (auto* dev = sub(root, "devices")) {
-    Reader r(dev, where("devices"), "devices");
+    TomlReader r(dev, where("devices"), "devices");
     std::string file;
-    r.str("file", file);
+    r.text("file", file);
     r.skip("leader");
     r.skip("follower");
     r.finish();
     if (!file.empty()) {
       fs::path fp(file);
       if (fp.is_relative()) fp = fs::path(s.base_dir) / fp;
-      toml::table dt_file;
-      check_input_file(fp.string(), kMaxTomlBytes, "device file");
-      try {
-        dt_file = toml::parse_file(fp.string());
-      } catch (const std::exception& e) {
-        throw ToolError(fmt::format("{}: cannot load device file {}: {}", path, fp.string(), e.what()));
-      }
+      const toml::table dt_file = parse_toml_file(fp.string(), "device file");
       for (auto&& [k, v] : dt_file)
         if (k.str() != "leader" && k.str() != "follower")
           throw ToolError(fmt::format("{}: unknown section [{}]", fp.string(), k.str()));
-      if (auto* l = sub(dt_file, "leader")) read_device(Reader(l, fp.string() + " [leader]", "device"), c.leader);
-      if (auto* f = sub(dt_file, "follower")) read_device(Reader(f, fp.string() + " [follower]", "device"), c.follower);
+      if (auto* l = sub(dt_file, "leader")) read_device(TomlReader(l, fp.string() + " [leader]", "device"), c.leader);
+      if (auto* f = sub(dt_file, "follower")) read_device(TomlReader(f, fp.string() + " [follower]", "device"), c.follower);
     }
-    if (auto* l = sub(*dev, "leader")) read_device(Reader(l, where("devices.leader"), "device"), c.leader);
-    if (auto* f = sub(*dev, "follower")) read_device(Reader(f, where("devices.follower"), "device"), c.follower);
+    if (auto* l = sub(*dev, "leader")) read_device(TomlReader(l, where("devices.leader"), "device"), c.leader);
+    if (auto* f = sub(*dev, "follower")) read_device(TomlReader(f, where("devices.follower"), "device"), c.follower);
   }
   {
-    Reader r(sub(root, "operator"), where("operator"), "operator");
+    TomlReader r(sub(root, "operator"), where("operator"), "operator");
     auto& o = c.op;
-    r.num("mass", o.mass);
-    r.num("damping", o.damping);
-    r.num("stiffness", o.stiffness);
-    r.num("eop", o.eop);
-    r.num("target_min", o.intention.target_min);
-    r.num("target_max", o.intention.target_max);
-    r.num("switch_hz_min", o.intention.switch_hz_min);
-    r.num("switch_hz_max", o.intention.switch_hz_max);
-    r.num("move_fraction", o.intention.move_fraction);
-    for (const auto& k : operator_reaction_keys()) r.skip(k.c_str());
+    r.number("mass", o.mass);
+    r.number("damping", o.damping);
+    r.number("stiffness", o.stiffness);
+    r.number("eop", o.eop);
+    r.number("target_min", o.intention.target_min);
+    r.number("target_max", o.intention.target_max);
+    r.number("switch_hz_min", o.intention.switch_hz_min);
+    r.number("switch_hz_max", o.intention.switch_hz_max);
+    r.number("move_fraction", o.intention.move_fraction);
+    read_operator_reaction(r, o.reaction, s.operator_task);
     r.skip("source");  // documentation only
     r.finish();
-    read_operator_reaction(sub(root, "operator"), where("operator"), o.reaction, s.operator_task);
   }
   {
-    Reader r(sub(root, "environment"), where("environment"), "environment");
-    r.num("position", c.wall.position);
-    r.num("stiffness", c.wall.stiffness);
-    r.num("damping", c.wall.damping);
+    TomlReader r(sub(root, "environment"), where("environment"), "environment");
+    r.number("position", c.wall.position);
+    r.number("stiffness", c.wall.stiffness);
+    r.number("damping", c.wall.damping);
     r.finish();
   }
   // the reactive operator's internal model of the wall: where it starts, how stiff (learnt)
@@ -205,33 +131,22 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   // decomposer (shared by both stations and the unilateral run)
   CompensatorParams comp = preset("default", dt);
   if (auto* rb = sub(root, "rbmflc")) apply_rbmflc_table(*rb, comp, dt, path);
-  std::string mode = "one_port", predictor = "rbmflc";
+  CompensatorMode cmode = CompensatorMode::one_port;
   double switch_on = 0.0;
   {
-    Reader r(sub(root, "compensator"), where("compensator"), "compensator");
-    r.str("mode", mode);
-    r.str("predictor", predictor);
-    r.num("xi", comp.xi);
-    r.num("switch_on_s", switch_on);
-    std::string est = "measured";
-    r.str("delay_estimate", est);
+    TomlReader r(sub(root, "compensator"), where("compensator"), "compensator");
+    r.choice("mode", kCompensatorModeNames, cmode);
+    r.choice("predictor", kCompensatorPredictorNames, c.leader_station.predictor);
+    r.number("xi", comp.xi);
+    r.number("switch_on_s", switch_on);
+    comp.delay = DelayEstimate::kMeasured;
+    r.choice("delay_estimate", kDelayEstimateNames, comp.delay);
     double cfg_ms = 0.0;
-    r.num("configured_delay_ms", cfg_ms);
-    r.num("output_min", c.leader_station.output_min);
-    r.num("output_max", c.leader_station.output_max);
+    r.number("configured_delay_ms", cfg_ms);
+    r.number("output_min", c.leader_station.output_min);
+    r.number("output_max", c.leader_station.output_max);
     r.finish();
-    if (est == "measured") comp.delay = DelayEstimate::kMeasured;
-    else if (est == "configured") comp.delay = DelayEstimate::kConfigured;
-    else if (est == "filtered") comp.delay = DelayEstimate::kFiltered;
-    else throw ToolError(fmt::format("{}: delay_estimate must be measured, filtered or configured", where("compensator")));
     comp.configured_delay_s = 1e-3 * cfg_ms;
-  }
-  CompensatorMode cmode;
-  try {
-    cmode = compensator_mode_from_string(mode);
-    c.leader_station.predictor = compensator_predictor_from_string(predictor);
-  } catch (const std::exception& e) {
-    throw ToolError(fmt::format("{}: {}", where("compensator"), e.what()));
   }
   c.leader_station.mode = c.follower_station.mode = cmode;
   c.leader_station.compensator = comp;
@@ -241,30 +156,30 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   c.follower_station.rbmflc = comp.rbmflc;
   c.follower_station.decimation = comp.decimation;
   {
-    Reader r(sub(root, "stabilizer"), where("stabilizer"), "stabilizer");
+    TomlReader r(sub(root, "stabilizer"), where("stabilizer"), "stabilizer");
     auto& m = c.leader_station.mtdpc;
     m.xi_h = c.op.eop;
     r.boolean("enabled", c.leader_station.stabilizer);
-    r.num("xi_h", m.xi_h);
-    r.num("xi_r", m.xi_r);
-    r.num("forgetting", m.forgetting);
+    r.number("xi_h", m.xi_h);
+    r.number("xi_r", m.xi_r);
+    r.number("forgetting", m.forgetting);
     double win = 0.0;
-    r.num("window_s", win);
+    r.number("window_s", win);
     if (win > 0) m.forgetting = MtdpcParams<double>::forgetting_from_window(win, dt);
-    r.num("lop0", m.lop0);
-    r.num("alpha_max", m.alpha_max);
-    r.num("epsilon", m.epsilon);
+    r.number("lop0", m.lop0);
+    r.number("alpha_max", m.alpha_max);
+    r.number("epsilon", m.epsilon);
     r.finish();
   }
   {
-    Reader r(sub(root, "follower"), where("follower"), "follower");
+    TomlReader r(sub(root, "follower"), where("follower"), "follower");
     auto& f = c.follower_station;
-    r.num("kp", f.kp);
-    r.num("kd", f.kd);
-    r.num("c5", f.c5);
+    r.number("kp", f.kp);
+    r.number("kd", f.kd);
+    r.number("c5", f.c5);
     double e = 1e3 * f.expected_delay_s, st = 1e3 * f.stale_timeout_s;
-    r.num("expected_delay_ms", e);
-    r.num("stale_timeout_ms", st);
+    r.number("expected_delay_ms", e);
+    r.number("stale_timeout_ms", st);
     f.expected_delay_s = 1e-3 * e;
     f.stale_timeout_s = 1e-3 * st;
     r.finish();
@@ -275,15 +190,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     for (auto&& [k, v] : *d)
       if (k.str() != "both" && k.str() != "leader_to_follower" && k.str() != "follower_to_leader")
         throw ToolError(fmt::format("{}: [delay.{}] unknown (both | leader_to_follower | follower_to_leader)", path, k.str()));
-    try {
-      if (auto* b = sub(*d, "both")) l2f = f2l = delay_params_from_toml(*b, {}, s.base_dir, where("delay.both"));
-      if (auto* a = sub(*d, "leader_to_follower"))
-        l2f = delay_params_from_toml(*a, l2f, s.base_dir, where("delay.leader_to_follower"));
-      if (auto* b = sub(*d, "follower_to_leader"))
-        f2l = delay_params_from_toml(*b, f2l, s.base_dir, where("delay.follower_to_leader"));
-    } catch (const std::invalid_argument& e) {
-      throw ToolError(e.what());  // already "FILE [delay.x]: ..."
-    }
+    if (auto* b = sub(*d, "both")) l2f = f2l = delay_params_from_toml(*b, {}, s.base_dir, where("delay.both"));
+    if (auto* a = sub(*d, "leader_to_follower"))
+      l2f = delay_params_from_toml(*a, l2f, s.base_dir, where("delay.leader_to_follower"));
+    if (auto* b = sub(*d, "follower_to_leader"))
+      f2l = delay_params_from_toml(*b, f2l, s.base_dir, where("delay.follower_to_leader"));
   }
   c.leader_to_follower = l2f;
   c.follower_to_leader = f2l;
@@ -299,25 +210,25 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   c.follower_station.expected_delay_s = std::max(c.follower_station.expected_delay_s, nominal(l2f));
   c.leader_station.expected_delay_s = nominal(f2l);
   {
-    Reader r(sub(root, "leader"), where("leader"), "leader");
+    TomlReader r(sub(root, "leader"), where("leader"), "leader");
     auto& l = c.leader_station;
     double e = 1e3 * l.expected_delay_s, st = 1e3 * l.stale_timeout_s, rp = 1e3 * l.ramp_s;
-    r.num("expected_delay_ms", e);
-    r.num("stale_timeout_ms", st);
-    r.num("ramp_ms", rp);
+    r.number("expected_delay_ms", e);
+    r.number("stale_timeout_ms", st);
+    r.number("ramp_ms", rp);
     l.expected_delay_s = 1e-3 * e;
     l.stale_timeout_s = 1e-3 * st;
     l.ramp_s = 1e-3 * rp;
     r.finish();
   }
   {
-    Reader r(sub(root, "unilateral"), where("unilateral"), "unilateral");
+    TomlReader r(sub(root, "unilateral"), where("unilateral"), "unilateral");
     auto& u = s.unilateral;
-    r.num("signal_noise_std", u.noise_std);
-    r.num("target_min", u.signal.target_min);
-    r.num("target_max", u.signal.target_max);
-    r.num("switch_hz_min", u.signal.switch_hz_min);
-    r.num("switch_hz_max", u.signal.switch_hz_max);
+    r.number("signal_noise_std", u.noise_std);
+    r.number("target_min", u.signal.target_min);
+    r.number("target_max", u.signal.target_max);
+    r.number("switch_hz_min", u.signal.switch_hz_min);
+    r.number("switch_hz_max", u.signal.switch_hz_max);
     r.finish();
     u.duration_s = c.duration_s;
     u.dt = dt;
@@ -327,28 +238,32 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   {
     // Delay-estimate study: the follower's (unilateral: the source's) clock is off by an
     // imperfect offset estimate (phaselead/network/source_time_error.hpp).
-    Reader r(sub(root, "clock"), where("clock"), "clock");
+    TomlReader r(sub(root, "clock"), where("clock"), "clock");
     double bias_ms = 0.0, noise_ms = 0.0, corr_s = 0.5;
-    r.num("offset_error_ms", bias_ms);
-    r.num("offset_noise_ms", noise_ms);
-    r.num("offset_noise_correlation_s", corr_s);
+    r.number("offset_error_ms", bias_ms);
+    r.number("offset_noise_ms", noise_ms);
+    r.number("offset_noise_correlation_s", corr_s);
     r.finish();
     c.follower_clock_error.bias_s = 1e-3 * bias_ms;
     c.follower_clock_error.noise_std_s = 1e-3 * noise_ms;
     c.follower_clock_error.correlation_s = corr_s;
   }
   {
-    Reader r(sub(root, "analysis"), where("analysis"), "analysis");
+    TomlReader r(sub(root, "analysis"), where("analysis"), "analysis");
     r.boolean("paired_baseline", s.paired_baseline);
     r.boolean("oracle", s.oracle);
     r.finish();
   }
   if (auto* p = sub(root, "paper")) {
+    // Free-form numbers the paper reports (printed beside ours), finite, plus note = "text".
+    TomlReader r(p, where("paper"), "paper");
+    r.text("note", s.paper_note);
     for (auto&& [k, v] : *p) {
-      if (auto d = v.value<double>()) s.paper[std::string(k.str())] = *d;
-      else if (auto str = v.value<std::string>()) {
-        if (k.str() == "note") s.paper_note = *str;
-      }
+      if (k.str() == "note") continue;
+      const auto d = v.value<double>();
+      if (!d) r.fail(fmt::format("{} must be a number (or note = \"text\")", k.str()));
+      if (!std::isfinite(*d)) r.fail(fmt::format("{} = {} is not finite", k.str(), *d));
+      s.paper[std::string(k.str())] = *d;
     }
   }
 

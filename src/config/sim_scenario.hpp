@@ -48,8 +48,14 @@
 
 #include "phaselead/sim/bilateral_sim.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
+#include "phaselead/detail/enum_names.hpp"
 
 namespace phaselead::tools::sim {
+
+/// [scenario] mode: what phaselead-sim runs (Scenario::mode holds the name).
+enum class ScenarioMode { bilateral, unilateral };
+inline constexpr detail::EnumNames<ScenarioMode, 2> kScenarioModeNames{{
+    {ScenarioMode::bilateral, "bilateral"}, {ScenarioMode::unilateral, "unilateral"}}};
 
 struct UnilateralConfig {
   double duration_s = 30.0;
@@ -63,12 +69,12 @@ struct UnilateralConfig {
 
 struct Scenario {
   std::string path, base_dir, name, description, paper_figure;
-  std::string mode = "bilateral";
+  std::string mode = "bilateral";  ///< a kScenarioModeNames name
   std::uint64_t seed = 1;
   double warmup_s = 3.0;
   bool paired_baseline = true;
   bool oracle = true;
-  std::string operator_task = "point_to_point";  ///< [operator] task (label: point_to_point | tap | press_and_hold)  ///< [analysis] oracle: also run the oracle reference (bilateral_sim.hpp)
+  std::string operator_task = "point_to_point";  ///< [operator] task, a kOperatorTaskNames name (a label)
   BilateralSimConfig bilateral{};
   UnilateralConfig unilateral{};
   std::map<std::string, double> paper;  ///< [paper] numeric entries

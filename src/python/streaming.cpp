@@ -31,17 +31,16 @@ CompensatorParams one_port_params(double dt, const std::optional<std::string>& f
   CompensatorParams p = rbmflc_params(kw, sample_period(dt), file.value_or(""), kDelayKeys);
   // The [compensator] keys of the scenario files that the one-port unit reads.
   const std::string est = kw.contains("delay_estimate") ? py::str(kw["delay_estimate"]).cast<std::string>() : "measured";
-  if (est == "configured") {
+  const auto named = detail::value_named(kDelayEstimateNames, est);
+  if (!named)
+    value_error(fmt::format("delay_estimate must be one of {} (got \"{}\")", detail::names_list(kDelayEstimateNames), est));
+  p.delay = *named;
+  if (p.delay == DelayEstimate::kConfigured) {
     if (!kw.contains("configured_delay_ms")) value_error("delay_estimate = \"configured\" needs configured_delay_ms");
     const double ms = finite(kw["configured_delay_ms"].cast<double>(), "configured_delay_ms");
     if (ms < 0) value_error("configured delay must be >= 0 s");
-    p.delay = DelayEstimate::kConfigured;
     p.configured_delay_s = 1e-3 * ms;
-  } else if (est == "filtered") {
-    p.delay = DelayEstimate::kFiltered;  // the library's default filter (network/delay_estimator.hpp)
-  } else if (est != "measured") {
-    value_error(fmt::format("delay_estimate must be \"measured\", \"configured\" or \"filtered\" (got \"{}\")", est));
-  }
+  }  // kFiltered: the library's default filter (network/delay_estimator.hpp)
   p.validate();
   return p;
 }

@@ -23,12 +23,17 @@
 #include "phaselead/compensation/output_limits.hpp"
 #include "phaselead/core/rbmflc.hpp"
 #include "phaselead/network/delay_estimator.hpp"
+#include "phaselead/detail/enum_names.hpp"
 
 namespace phaselead {
 
 /// Which delay the one-port leads by: each sample's own measured delay t − t_s, a configured
 /// constant D̂, or D̂ filtered from the measured arrival delays (robust to single late messages).
 enum class DelayEstimate { kMeasured, kConfigured, kFiltered };
+
+inline constexpr detail::EnumNames<DelayEstimate, 3> kDelayEstimateNames{{
+    {DelayEstimate::kMeasured, "measured"}, {DelayEstimate::kFiltered, "filtered"}, {DelayEstimate::kConfigured, "configured"}}};
+inline const char* to_string(DelayEstimate e) noexcept { return detail::name_of(kDelayEstimateNames, e); }
 
 struct CompensatorParams {
   RbmflcParams rbmflc{};
