@@ -9,15 +9,14 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <iterator>
 #include <limits>
 #include <string>
 #include <type_traits>
 #include <vector>
 
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "config/chunked_text_writer.hpp"
 #include "config/csv.hpp"
 #include "config/tool_error.hpp"
 #include "phaselead/sim/bilateral_metrics.hpp"
@@ -47,33 +46,34 @@ nlohmann::json log_columns_json() {
 
 /// Appends one CSV line (with '\n') of `r` to `out`.
 template <class Row>
-void format_log_row(fmt::memory_buffer& out, const Row& r) {
+void format_log_row(ChunkedTextWriter& out, const Row& r) {
   bool first = true;
   for_each_field(r, [&](const LogField& f, const auto& v) {
-    if (!first) out.push_back(',');
+    if (!first) out.put(',');
     first = false;
     using T = std::decay_t<decltype(v)>;
-    if constexpr (std::is_same_v<T, bool>) out.push_back(v ? '1' : '0');
-    else if constexpr (std::is_same_v<T, double>) fmt::format_to(std::back_inserter(out), "{}", (f.none_is_nan && std::isnan(v)) ? -1.0 : v);
-    else fmt::format_to(std::back_inserter(out), "{}", v);
+    if constexpr (std::is_same_v<T, bool>) out.put(v ? '1' : '0');
+    else if constexpr (std::is_same_v<T, double>) out.put_shortest((f.none_is_nan && std::isnan(v)) ? -1.0 : v);
+    else out.put_integer(v);
   });
-  out.push_back('\n');
+  out.put('\n');
 }
 
-/// Writes the header line of Row, then streams rows with add().
+/// Writes the header line of Row, then streams rows with add() (no allocation per row; the
+/// text reaches the FILE in large chunks, all of it by flush() or the destructor).
 template <class Row>
 class LogCsvWriter {
  public:
-  explicit LogCsvWriter(std::FILE* f) : f_(f) { std::fputs((log_csv_header<Row>() + "\n").c_str(), f_); }
-  void add(const Row& r) {
-    buf_.clear();
-    format_log_row(buf_, r);
-    std::fwrite(buf_.data(), 1, buf_.size(), f_);
+  explicit LogCsvWriter(std::FILE* f) : out_(f) {
+    out_.put(log_csv_header<Row>());
+    out_.put('\n');
   }
+  void add(const Row& r) { format_log_row(out_, r); }
+  /// Everything added so far to the FILE (call before the FILE is flushed, synced or closed).
+  void flush() { out_.flush(); }
 
  private:
-  std::FILE* f_;
-  fmt::memory_buffer buf_;
+  ChunkedTextWriter out_;
 };
 
 /// Reads rows of Row from a table whose header names its fields (columns found once; a missing

@@ -18,11 +18,13 @@
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/sim/metrics.hpp"
 #include "phaselead/sim/reaching_trajectory.hpp"
+#include "config/chunked_text_writer.hpp"
 #include "config/csv.hpp"
 #include "config/log_csv.hpp"
 #include "config/progress.hpp"
 #include "config/delay_config.hpp"
 #include "sim/contact_report.hpp"
+#include "sim/force_lag.hpp"
 
 #include <unistd.h>
 
@@ -86,53 +88,24 @@ json window_json(const BilateralMetrics::Window& w) {
           {"activation_index", num(w.activation.value())}};
 }
 
-template <class Weights>
-void write_weights_row(std::FILE* f, double t, const Weights& w) {
-  std::fprintf(f, "%.4f", t);
-  for (int k = 0; k < w.rows(); ++k) std::fprintf(f, ",%.6g", static_cast<double>(w(k, 0)));
-  std::fputc('\n', f);
+// The weights CSV: "t,w0,w1,..." then rows "%.4f" of t and "%.6g" of each weight.
+void write_weights_header(ChunkedTextWriter& out, int kernel_size) {
+  out.put('t');
+  for (int k = 0; k < kernel_size; ++k) {
+    out.put(",w");
+    out.put_integer(k);
+  }
+  out.put('\n');
 }
 
-/// Lag [s] of `y` behind `x` that maximises their correlation (positive: y lags x), searched
-/// over [-0.1, 0.25] s on samples [i0, i1), terms with x outside its range left out. O(n) per lag:
-/// Σx² and Σy² over each lag's range from prefix sums, Σxy with four partial sums.
-double best_lag(const std::vector<double>& x, const std::vector<double>& y, std::size_t i0, std::size_t i1,
-                double dt) {
-  const long lo = std::lround(-0.1 / dt), hi = std::lround(0.25 / dt);
-  const long nx = static_cast<long>(x.size());
-  i1 = std::min(i1, y.size());
-  if (i0 >= i1) return 0.0;
-  // Prefix sums of squares over the samples any lag touches: x on [jx0, jx1), y on [i0, i1).
-  const long jx0 = std::max(0L, static_cast<long>(i0) - hi), jx1 = std::min(nx, static_cast<long>(i1) - lo);
-  if (jx0 >= jx1) return 0.0;
-  std::vector<double> px(static_cast<std::size_t>(jx1 - jx0) + 1, 0.0), py(i1 - i0 + 1, 0.0);
-  for (long j = jx0; j < jx1; ++j) px[static_cast<std::size_t>(j - jx0 + 1)] = px[static_cast<std::size_t>(j - jx0)] + x[static_cast<std::size_t>(j)] * x[static_cast<std::size_t>(j)];
-  for (std::size_t i = i0; i < i1; ++i) py[i - i0 + 1] = py[i - i0] + y[i] * y[i];
-  double best = -1e300;
-  long arg = 0;
-  for (long k = lo; k <= hi; ++k) {
-    // y(t) vs x(t − k·dt): i in [a, b) with j = i − k in [0, nx).
-    const long a = std::max(static_cast<long>(i0), k), b = std::min(static_cast<long>(i1), nx + k);
-    if (a >= b) continue;
-    const double* xs = x.data() + (a - k);
-    const double* ys = y.data() + a;
-    const long n = b - a;
-    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-    long i = 0;
-    for (; i + 4 <= n; i += 4) {
-      s0 += xs[i] * ys[i];
-      s1 += xs[i + 1] * ys[i + 1];
-      s2 += xs[i + 2] * ys[i + 2];
-      s3 += xs[i + 3] * ys[i + 3];
-    }
-    for (; i < n; ++i) s0 += xs[i] * ys[i];
-    const double sxy = (s0 + s1) + (s2 + s3);
-    const double sxx = px[static_cast<std::size_t>(b - k - jx0)] - px[static_cast<std::size_t>(a - k - jx0)];
-    const double syy = py[static_cast<std::size_t>(b) - i0] - py[static_cast<std::size_t>(a) - i0];
-    const double c = (sxx > 0 && syy > 0) ? sxy / std::sqrt(sxx * syy) : -1e300;
-    if (c > best) { best = c; arg = k; }
+template <class Weights>
+void write_weights_row(ChunkedTextWriter& out, double t, const Weights& w) {
+  out.put_fixed(t, 4);
+  for (int k = 0; k < w.rows(); ++k) {
+    out.put(',');
+    out.put_general(static_cast<double>(w(k, 0)), 6);
   }
-  return static_cast<double>(arg) * dt;
+  out.put('\n');
 }
 
 json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const RunOutputs& out,
@@ -149,6 +122,8 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   File csv(out.csv), wcsv(out.weights_csv);
   std::optional<LogCsvWriter<BilateralSample>> log;
   if (csv.f) log.emplace(csv.f);
+  std::optional<ChunkedTextWriter> wlog;
+  if (wcsv.f) wlog.emplace(wcsv.f);
   bool wheader = false;
   std::vector<double> f_env, f_applied, f_reflected;  // for the lag analysis (tools code: allocation is fine)
   const auto nticks = static_cast<std::size_t>(std::llround(cfg.duration_s / cfg.dt)) + 1;
@@ -172,21 +147,21 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
     if (out.on_bilateral_tick)
       out.on_bilateral_tick(x, dec ? std::span<const double>(dec->weights().data(), dec->weights().rows())
                                    : std::span<const double>());
-    if (wcsv.f && n % out.weights_every == 0) {
+    if (wlog && n % out.weights_every == 0) {
       if (dec) {
         if (!wheader) {
-          std::fputs("t", wcsv.f);
-          for (int k = 0; k < dec->kernel_size(); ++k) std::fprintf(wcsv.f, ",w%d", k);
-          std::fputc('\n', wcsv.f);
+          write_weights_header(*wlog, dec->kernel_size());
           wheader = true;
         }
-        write_weights_row(wcsv.f, x.t, dec->weights());
+        write_weights_row(*wlog, x.t, dec->weights());
       }
     }
     ++n;
   }
   *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   contact.finish();
+  log.reset();  // every row to its FILE before the commit syncs and closes it
+  wlog.reset();
   csv.commit();
   wcsv.commit();
 
@@ -289,11 +264,14 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
   std::normal_distribution<double> noise(0.0, 1.0);
   NrmseAccumulator nrmse(s.warmup_s);
   File csv(out.csv), wcsv(out.weights_csv);
-  if (csv.f) std::fputs("t,y,delayed,compensated,err_delayed,err_compensated,delay_ms\n", csv.f);
+  std::optional<ChunkedTextWriter> log, wlog;
+  if (csv.f) {
+    log.emplace(csv.f);
+    log->put("t,y,delayed,compensated,err_delayed,err_compensated,delay_ms\n");
+  }
   if (wcsv.f) {
-    std::fputs("t", wcsv.f);
-    for (int k = 0; k < comp.decomposer().kernel_size(); ++k) std::fprintf(wcsv.f, ",w%d", k);
-    std::fputc('\n', wcsv.f);
+    wlog.emplace(wcsv.f);
+    write_weights_header(*wlog, comp.decomposer().kernel_size());
   }
   const auto steps = static_cast<std::int64_t>(std::llround(u.duration_s / u.dt));
   double latest = nan(), latest_ts = 0.0;
@@ -319,10 +297,17 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
       comp.output(t, yl);
     }
     nrmse.add(t, y, yl[0], latest);
-    if (csv.f)
-      std::fprintf(csv.f, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g\n", t, y, latest, yl[0], latest - y, yl[0] - y,
-                   1e3 * (t - latest_ts));
-    if (wcsv.f && n % out.weights_every == 0) write_weights_row(wcsv.f, t, comp.decomposer().weights());
+    if (log) {  // "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g"
+      log->put_fixed(t, 3);
+      for (const double v : {y, latest, yl[0], latest - y, yl[0] - y}) {
+        log->put(',');
+        log->put_general(v, 6);
+      }
+      log->put(',');
+      log->put_general(1e3 * (t - latest_ts), 4);
+      log->put('\n');
+    }
+    if (wlog && n % out.weights_every == 0) write_weights_row(*wlog, t, comp.decomposer().weights());
     if (out.on_unilateral_tick) {
       const auto& w = comp.decomposer().weights();
       out.on_unilateral_tick(UnilateralTick{t, y, latest, yl[0], t - latest_ts},
@@ -330,6 +315,8 @@ json run_unilateral(const Scenario& s, const RunOutputs& out) {
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  log.reset();
+  wlog.reset();
   csv.commit();
   wcsv.commit();
   json j;
