@@ -31,6 +31,8 @@ struct Options {
   std::vector<double> delays_ms{50, 100, 150};
   bool members = false, force_limits = false;
   double lms_mu = LmsBmflcParams{}.mu;
+  double mixer_memory_s = MixerParams{}.loss_memory_s, mixer_sharpness = MixerParams{}.sharpness;
+  int mixer_max_mixed = MixerParams{}.max_mixed;
   std::string markdown;
 };
 
@@ -57,6 +59,12 @@ int main(int argc, char** argv) {
   app.add_option("--warmup-s", o.warmup_s, "seconds excluded from the metrics")->check(phaselead::tools::finite_in(0.0, 60.0));
   app.add_option("--delays-ms", o.delays_ms, "one-way delays [ms]")->check(phaselead::tools::finite_in(0.0, 1000.0));
   app.add_option("--lms-mu", o.lms_mu, "normalised step of the LMS baseline")->check(phaselead::tools::finite_in(1e-9, 1.999));
+  app.add_option("--mixer-memory-s", o.mixer_memory_s, "adaptive: forgetting time T of the realised loss [s]")
+      ->check(phaselead::tools::finite_in(0.01, 600.0));
+  app.add_option("--mixer-sharpness", o.mixer_sharpness, "adaptive: sharpness kappa of the softmin, w ~ L^-kappa")
+      ->check(phaselead::tools::finite_in(0.0, 100.0));
+  app.add_option("--mixer-max-mixed", o.mixer_max_mixed, "adaptive: only this many lowest-loss members mixed (0: all)")
+      ->check(phaselead::tools::finite_in(0, 100, true));
   app.add_flag("--members", o.members, "also print every bank member alone");
   app.add_flag("--force-limits", o.force_limits, "contact-force kind: output limited to >= 0 for every predictor");
   app.add_option("--markdown", o.markdown, "also write the table to this file");
@@ -74,7 +82,10 @@ int main(int argc, char** argv) {
     }
     if (o.duration_s <= o.warmup_s + 1.0) throw tools::ToolError("--duration-s must exceed --warmup-s by > 1 s");
     const double dt = 1.0 / o.rate_hz;
-    const AdaptiveParams ap = AdaptiveParams::defaults(dt);
+    AdaptiveParams ap = AdaptiveParams::defaults(dt);
+    ap.mixer.loss_memory_s = o.mixer_memory_s;
+    ap.mixer.sharpness = o.mixer_sharpness;
+    ap.mixer.max_mixed = o.mixer_max_mixed;
     const PredictorBank<double> bank(ap.bank);
     std::vector<std::string> cols{"adaptive", "paper R-BMFLC", "linear", "kalman", "lms"};
     const std::size_t n_fixed = cols.size();

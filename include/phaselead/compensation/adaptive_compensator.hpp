@@ -66,6 +66,8 @@ inline AdaptiveParams AdaptiveParams::defaults(double sample_dt) {
   b.kalman.push_back({"kalman", {50.0, 1e-8, 1.0}});
   b.kalman.push_back({"kalman-smooth", {0.5, 1e-8, 1.0}});
   b.kalman.push_back({"kalman-agile", {5000.0, 1e-8, 1.0}});
+  b.kalman.push_back({"kalman-q10", {10.0, 1e-8, 1.0}});
+  b.kalman.push_back({"kalman-q250", {250.0, 1e-8, 1.0}});
   b.damped.push_back({"damped-50ms", 5.0, 0.05});
   b.damped.push_back({"damped-150ms", 3.0, 0.15});
   b.hold = true;
