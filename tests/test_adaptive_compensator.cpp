@@ -276,3 +276,25 @@ TEST(AdaptiveCompensator, MaxMixedOneIsFollowTheLeader) {
   c.mixer().loss().col(0).minCoeff(&best);
   EXPECT_EQ(c.leader(0), static_cast<int>(best));
 }
+
+// A bank member's memories are one R-BMFLC's forgetting factors at the bank's sample period.
+TEST(PredictorBank, MemberIsTheRbmflcOfItsMemories) {
+  const RbmflcMemberParams m{"m", {0.2, 2.0, 0.1}, 0.05, 3.0, 1e-3, 1.0};
+  const RbmflcParams r = m.rbmflc_params(2e-3, GainUpdate::kRecursive);
+  EXPECT_EQ(r.lambda, std::exp(-2e-3 / 0.05));
+  EXPECT_EQ(r.alpha, std::exp(-2e-3 / 3.0));
+  EXPECT_EQ(r.delta, 1e-3);
+  EXPECT_EQ(r.grid.f_min, 0.2);
+  EXPECT_EQ(r.grid.f_max, 2.0);
+  EXPECT_EQ(r.update_dt, 2e-3);
+  EXPECT_EQ(r.update, GainUpdate::kRecursive);
+  EXPECT_NO_THROW(r.validate());
+  // Two members differing only in alpha share one gain sequence; another delta does not.
+  PredictorBankParams b;
+  b.hold = false;
+  b.rbmflc = {m, m, m};
+  b.rbmflc[1].alpha_memory_s = 1.0;
+  b.rbmflc[2].delta = 1e-2;
+  PredictorBank<double> bank(b);
+  EXPECT_EQ(bank.gain_sequences(), 2);
+}

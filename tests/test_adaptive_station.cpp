@@ -45,7 +45,7 @@ StationRun run_station(const LeaderStationParams& p, double seconds, bool count_
     const double t = n * 1e-3;
     FollowerForce m;
     m.utime = to_utime(t - d);
-    m.seq = n;
+    m.tick = n;
     m.num_dof = 3;
     for (int j = 0; j < 3; ++j) m.force[j] = force(j, t - d);
     const typename LeaderStation<Scalar, 3>::Tick* k = nullptr;

@@ -138,7 +138,7 @@ TEST(FollowerStation, TwoPortWeightsMessage) {
   const auto& w = fs.weights_msg();
   EXPECT_EQ(w.num_weights, p.rbmflc.grid.kernel_size());
   EXPECT_EQ(w.num_dof, 1);
-  EXPECT_EQ(w.seq, 99);
+  EXPECT_EQ(w.tick, 99);
   ASSERT_GT(w.num_weights, 3);
   for (int k = 0; k < w.num_weights; ++k) EXPECT_EQ(w.weights[k], fs.decomposer()->weights()(k, 0)) << "weight " << k;
   EXPECT_GT(fs.decomposer()->weights().col(0).norm(), 0.0) << "a sinusoid gives non-zero weights";
@@ -232,7 +232,7 @@ FloatVsDouble float_beside_double(CompensatorMode mode) {
     const double t = n * 1e-3;
     FollowerForce m;
     m.utime = to_utime(t - 0.06);
-    m.seq = n;
+    m.tick = n;
     m.num_dof = 1;
     m.force[0] = 10.0 * std::sin(2 * M_PI * 0.8 * (t - 0.06));
     if (t >= 0.06) {

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -230,6 +231,43 @@ TEST(Rbmflc, ForgettingFromMemoryWindow) {
   EXPECT_NEAR(std::pow(f, 500), 0.4, 1e-12);
   EXPECT_THROW(forgetting_from_memory(1.0, 0.5, 1e-3), std::invalid_argument);
   EXPECT_THROW(forgetting_from_memory(0.4, 0.0, 1e-3), std::invalid_argument);
+}
+
+// RbmflcParams is its gain half (GainParams, each field defined once) plus alpha: every gain
+// field reaches the decomposer's gain sequence, and the tuned defaults are unchanged.
+TEST(Rbmflc, ParamsAreGainParamsPlusAlpha) {
+  static_assert(std::is_base_of_v<GainParams, RbmflcParams>);
+  RbmflcParams p = RbmflcParams::hand();
+  p.update_dt = 2e-3;
+  p.update = GainUpdate::kRecursive;
+  p.steady_tolerance = 1e-10;
+  p.cg_tolerance = 1e-9;
+  p.cg_max_iterations = 7;
+  p.cg_refactor_interval = 9;
+  p.table_max_bytes = 12345;
+  const Rbmflc<double> f(p);
+  const GainParams& g = f.gains().params();
+  EXPECT_EQ(g.grid.f_min, 0.1);
+  EXPECT_EQ(g.grid.f_max, 3.0);
+  EXPECT_EQ(g.lambda, p.lambda);
+  EXPECT_EQ(g.delta, 0.1);
+  EXPECT_EQ(g.update_dt, 2e-3);
+  EXPECT_EQ(g.update, GainUpdate::kRecursive);
+  EXPECT_EQ(g.steady_tolerance, 1e-10);
+  EXPECT_EQ(g.cg_tolerance, 1e-9);
+  EXPECT_EQ(g.cg_max_iterations, 7);
+  EXPECT_EQ(g.cg_refactor_interval, 9);
+  EXPECT_EQ(g.table_max_bytes, 12345u);
+  EXPECT_EQ(f.params().alpha, p.alpha);
+  const RbmflcParams d;  // the tuned preset (README "Tuning")
+  EXPECT_EQ(d.grid.f_min, 0.1);
+  EXPECT_EQ(d.grid.f_max, 1.5);
+  EXPECT_EQ(d.grid.df, 0.1);
+  EXPECT_EQ(d.lambda, 0.9540823928561305);
+  EXPECT_EQ(d.alpha, 0.9998843375330745);
+  EXPECT_EQ(d.delta, 1e-4);
+  EXPECT_EQ(d.update_dt, 1e-3);
+  EXPECT_EQ(d.update, GainUpdate::kRotating);
 }
 
 TEST(Rbmflc, RejectsOutOfRangeParameters) {

@@ -61,10 +61,10 @@ TEST(MessageValidation, AcceptsValid) {
   WireLeaderState out;
   const auto b = encode(good_state(0, 900'000));
   ASSERT_EQ(decode_validate(b.data(), static_cast<int>(b.size()), 1'000'000, params(), st, out), Reject::accepted);
-  EXPECT_EQ(out.h.utime, 900'000);
-  EXPECT_DOUBLE_EQ(out.position[0], 0.1);
-  EXPECT_DOUBLE_EQ(out.velocity[0], 0.2);
-  EXPECT_EQ(out.h.receive_utime, 1'000'000);
+  EXPECT_EQ(out.msg.utime, 900'000);
+  EXPECT_DOUBLE_EQ(out.msg.position[0], 0.1);
+  EXPECT_DOUBLE_EQ(out.msg.velocity[0], 0.2);
+  EXPECT_EQ(out.receive_utime, 1'000'000);
 }
 
 TEST(MessageValidation, DecodeFailureAndWrongSize) {
@@ -137,8 +137,8 @@ TEST(MessageValidation, Weights) {
   auto b = encode(m);
   WireFollowerWeights out;
   ASSERT_EQ(decode_validate(b.data(), static_cast<int>(b.size()), 10, params(), st, out), Reject::accepted);
-  EXPECT_EQ(out.num_weights, 5);
-  EXPECT_DOUBLE_EQ(out.weights[4], 5.0);
+  EXPECT_EQ(out.msg.num_weights, 5);
+  EXPECT_DOUBLE_EQ(out.msg.weights[4], 5.0);
   m.seq = 1;
   m.num_weights = 4;
   m.weights = {{1, 2, 3, 4}};
@@ -186,7 +186,7 @@ TEST(LcmComm, RejectsBadMessagesEndToEnd) {
   WireLeaderState s;
   int n = 0;
   while (q.try_pop(s)) {
-    EXPECT_EQ(s.h.seq, n);
+    EXPECT_EQ(s.seq, n);
     ++n;
   }
   EXPECT_EQ(n, 2);
@@ -199,10 +199,10 @@ TEST(LcmComm, RtSideDoesNotAllocate) {
   comm.add_outbound<phaselead_lcm::lcmt_follower_force>(comm.channel("FOLLOWER_FORCE"), kHash, out);
   comm.start();
   WireFollowerForce m;
-  m.h.num_dof = 1;
+  m.msg.num_dof = 1;
   PHASELEAD_EXPECT_NO_ALLOC({
     for (int i = 0; i < 100; ++i) {
-      m.h.seq = i;
+      m.seq = i;
       out.try_push(m);
       comm.notify();
     }

@@ -156,7 +156,7 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
       while (!stop.load(std::memory_order_relaxed)) {
         while (b_in.try_pop(m)) {
           // one way: sender thread's push (utime) -> accepted into B's SPSC by B's comm thread
-          one_way->record((m.h.receive_utime - m.h.utime) * 1000);
+          one_way->record((m.receive_utime - m.msg.utime) * 1000);
           b_out.try_push(m);
           cb.notify();
         }
@@ -167,21 +167,21 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::int64_t next = monotonic_ns();
     WireLeaderState m{}, r{};
-    m.h.num_dof = 1;
-    m.h.instance_id = 1;
+    m.msg.num_dof = 1;
+    m.instance_id = 1;
     for (int k = 0; k < count; ++k) {
       next += 1'000'000;
       sleep_until_ns(next);
-      m.h.seq = k;
-      m.h.tick = k;
-      m.h.utime = now_utime();
+      m.seq = k;
+      m.msg.tick = k;
+      m.msg.utime = now_utime();
       const std::int64_t t0 = monotonic_ns();
       a_out.try_push(m);
       ca.notify();
       bool ok = false;
       while (monotonic_ns() - t0 < 20'000'000) {
         if (a_in.try_pop(r)) {
-          if (r.h.seq == k) { ok = true; break; }
+          if (r.seq == k) { ok = true; break; }
         } else {
           ca.wait_receive(1'000'000);
         }

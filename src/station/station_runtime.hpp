@@ -40,7 +40,7 @@ class LeaderRuntime {
       : c_((c.validate(), c)), axis_(axis.normalized()), device_(c.leader), op_(c.op, axis),
         station_(c.leader_station), instance_(instance_id),
         in_force_(std::make_unique<ForceQueue>()), in_weights_(std::make_unique<WeightsQueue>()),
-        out_(std::make_unique<StateQueue>()), wire_in_(std::make_unique<WireFollowerWeights>()) {
+        out_(std::make_unique<StateQueue>()), weights_in_(std::make_unique<WireFollowerWeights>()) {
     steps_ = std::llround(c_.duration_s / c_.dt) + 1;
   }
 
@@ -76,24 +76,16 @@ class LeaderRuntime {
     const auto& r = device_.read();
     // Deliver everything the comm thread accepted (released by the shim for ticks <= n).
     if (two_port()) {
-      while (in_weights_->try_pop(*wire_in_)) deliver_weights(*wire_in_, t);
+      while (in_weights_->try_pop(*weights_in_)) deliver_weights(*weights_in_, t);
     } else {
       while (in_force_->try_pop(force_in_)) deliver_force(force_in_, t);
     }
     const auto& k = station_.tick(r, t);
     device_.write(k.command);
-    // Send the leader state, stamped with the session time of this tick.
-    WireLeaderState& s = state_out_;
-    s.h.utime = epoch_ + k.state.utime;
-    s.h.seq = seq_++;
-    s.h.tick = n;
-    s.h.instance_id = instance_;
-    s.h.num_dof = Dof;
-    for (int i = 0; i < Dof; ++i) {
-      s.position[i] = k.state.position[i];
-      s.velocity[i] = k.state.velocity[i];
-    }
-    if (!out_->try_push(s)) ++send_overflows_;
+    // Send the leader state, stamped with the shared-clock time and session tick of this tick.
+    state_out_.msg = k.state;
+    stamp_for_sending(state_out_, epoch_, n, seq_, instance_);
+    if (!out_->try_push(state_out_)) ++send_overflows_;
     if (comm_) comm_->notify();
 
     const std::int64_t idx = n - n0_;
@@ -144,41 +136,26 @@ class LeaderRuntime {
   template <class K>
   static double row_check(const K& k) noexcept { return k.feedback.sum() + k.command.sum(); }
 
-  void deliver_force(const WireFollowerForce& w, double t) noexcept {
-    measure_delay(w.h);
-    FollowerForce& m = force_msg_;
-    m.utime = w.h.utime - epoch_;
-    m.seq = w.h.tick;
-    m.num_dof = w.h.num_dof;
-    for (int i = 0; i < Dof; ++i) {
-      m.force[i] = w.force[i];
-      m.position[i] = w.position[i];
-    }
+  void deliver_force(WireFollowerForce& w, double t) noexcept {
+    measure_delay(w);
+    const double receive_t = static_cast<double>(w.receive_utime - epoch_) * 1e-6;
+    const FollowerForce& m = to_session_time(w, epoch_);
     // The one-port's filtered D̂ (compensator.delay_estimate = "filtered") learns from arrival −
     // source time: here the arrival is the comm thread's receive time on the session clock (µs),
     // not the tick that delivers the sample (the 1 ms grid, late by up to a tick under load).
     const bool filtered = c_.leader_station.compensator.delay == DelayEstimate::kFiltered;
-    station_.on_follower_force(m, filtered ? static_cast<double>(w.h.receive_utime - epoch_) * 1e-6 : t);
+    station_.on_follower_force(m, filtered ? receive_t : t);
   }
-  void deliver_weights(const WireFollowerWeights& w, double t) noexcept {
-    measure_delay(w.h);
-    FollowerWeights& m = *weights_msg_;
-    m.utime = w.h.utime - epoch_;
-    m.seq = w.h.tick;
-    m.num_dof = w.h.num_dof;
-    m.num_weights = w.num_weights;
-    // Station layout: [dof][weight] packed by num_weights; wire layout: stride kWireMaxWeights.
-    for (int d = 0; d < Dof; ++d)
-      for (int j = 0; j < w.num_weights; ++j)
-        m.weights[d * w.num_weights + j] = w.weights[d * kWireMaxWeights + j];
-    for (int i = 0; i < Dof; ++i) m.force[i] = w.force[i];
-    station_.on_follower_weights(m, t);
+  void deliver_weights(WireFollowerWeights& w, double t) noexcept {
+    measure_delay(w);
+    station_.on_follower_weights(to_session_time(w, epoch_), t);
   }
 
   // Per-message delay on the session clock (receive time − source time), filtered.
-  void measure_delay(const WireHeader& h) noexcept {
-    last_measured_delay_s_ = static_cast<double>(h.receive_utime - h.utime) * 1e-6;
-    delay_est_.add(last_measured_delay_s_, static_cast<double>(h.utime - epoch_) * 1e-6);
+  template <class Msg>
+  void measure_delay(const Wire<Msg>& w) noexcept {
+    last_measured_delay_s_ = static_cast<double>(w.receive_utime - w.msg.utime) * 1e-6;
+    delay_est_.add(last_measured_delay_s_, static_cast<double>(w.msg.utime - epoch_) * 1e-6);
   }
   double last_measured_delay_s_ = std::numeric_limits<double>::quiet_NaN();
   DelayEstimator delay_est_{};
@@ -192,10 +169,8 @@ class LeaderRuntime {
   std::unique_ptr<ForceQueue> in_force_;
   std::unique_ptr<WeightsQueue> in_weights_;
   std::unique_ptr<StateQueue> out_;
-  std::unique_ptr<WireFollowerWeights> wire_in_;
-  std::unique_ptr<FollowerWeights> weights_msg_ = std::make_unique<FollowerWeights>();
+  std::unique_ptr<WireFollowerWeights> weights_in_;
   WireFollowerForce force_in_{};
-  FollowerForce force_msg_{};
   WireLeaderState state_out_{};
   LcmComm* comm_ = nullptr;
   std::vector<LeaderLogRow> log_;
@@ -246,37 +221,20 @@ class FollowerRuntime {
     started_ = true;
     const auto& r = device_.read();
     while (in_->try_pop(state_in_)) {
-      measure_delay(state_in_.h);
-      LeaderState& m = state_msg_;
-      m.utime = state_in_.h.utime - epoch_;
-      m.seq = state_in_.h.tick;
-      m.num_dof = state_in_.h.num_dof;
-      for (int i = 0; i < Dof; ++i) {
-        m.position[i] = state_in_.position[i];
-        m.velocity[i] = state_in_.velocity[i];
-      }
-      station_.on_leader_state(m, t);
+      measure_delay(state_in_);
+      station_.on_leader_state(to_session_time(state_in_, epoch_), t);
     }
     const auto& k = station_.tick(r, t);
     device_.write(k.command);
+    // Send this tick's message, stamped with the shared-clock time and session tick.
     if (k.sends_weights) {
-      const FollowerWeights& w = station_.weights_msg();
-      WireFollowerWeights& o = *weights_out_;
-      fill_header(o.h, w.utime, n, w.num_dof);
-      o.num_weights = w.num_weights;
-      for (int d = 0; d < Dof; ++d)
-        for (int j = 0; j < w.num_weights; ++j)
-          o.weights[d * kWireMaxWeights + j] = w.weights[d * w.num_weights + j];
-      for (int i = 0; i < Dof; ++i) o.force[i] = w.force[i];
-      if (!out_weights_->try_push(o)) ++send_overflows_;
+      weights_out_->msg = station_.weights_msg();
+      stamp_for_sending(*weights_out_, epoch_, n, seq_, instance_);
+      if (!out_weights_->try_push(*weights_out_)) ++send_overflows_;
     } else {
-      WireFollowerForce& o = force_out_;
-      fill_header(o.h, k.force_msg.utime, n, Dof);
-      for (int i = 0; i < Dof; ++i) {
-        o.force[i] = k.force_msg.force[i];
-        o.position[i] = k.force_msg.position[i];
-      }
-      if (!out_force_->try_push(o)) ++send_overflows_;
+      force_out_.msg = k.force_msg;
+      stamp_for_sending(force_out_, epoch_, n, seq_, instance_);
+      if (!out_force_->try_push(force_out_)) ++send_overflows_;
     }
     if (comm_) comm_->notify();
 
@@ -313,18 +271,11 @@ class FollowerRuntime {
   const BilateralSimConfig& config() const noexcept { return c_; }
 
  private:
-  void fill_header(WireHeader& h, std::int64_t station_utime, std::int64_t n, int dof) noexcept {
-    h.utime = epoch_ + station_utime;
-    h.seq = seq_++;
-    h.tick = n;
-    h.instance_id = instance_;
-    h.num_dof = dof;
-  }
-
   // Per-message delay on the session clock (receive time − source time), filtered.
-  void measure_delay(const WireHeader& h) noexcept {
-    last_measured_delay_s_ = static_cast<double>(h.receive_utime - h.utime) * 1e-6;
-    delay_est_.add(last_measured_delay_s_, static_cast<double>(h.utime - epoch_) * 1e-6);
+  template <class Msg>
+  void measure_delay(const Wire<Msg>& w) noexcept {
+    last_measured_delay_s_ = static_cast<double>(w.receive_utime - w.msg.utime) * 1e-6;
+    delay_est_.add(last_measured_delay_s_, static_cast<double>(w.msg.utime - epoch_) * 1e-6);
   }
   double last_measured_delay_s_ = std::numeric_limits<double>::quiet_NaN();
   DelayEstimator delay_est_{};
@@ -340,7 +291,6 @@ class FollowerRuntime {
   std::unique_ptr<WeightsQueue> out_weights_;
   std::unique_ptr<WireFollowerWeights> weights_out_;
   WireLeaderState state_in_{};
-  LeaderState state_msg_{};
   WireFollowerForce force_out_{};
   LcmComm* comm_ = nullptr;
   std::vector<FollowerLogRow> log_;

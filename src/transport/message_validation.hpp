@@ -8,9 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "phaselead_lcm/lcmt_follower_force.hpp"
-#include "phaselead_lcm/lcmt_follower_weights.hpp"
-#include "phaselead_lcm/lcmt_leader_state.hpp"
+#include "transport/lcm_conversion.hpp"
 #include "transport/replay_window.hpp"
 #include "transport/wire_messages.hpp"
 
@@ -134,18 +132,18 @@ class SequenceTracker {
   ReplayWindow window_{};
 };
 
+/// |value| bound of a message field's quantity (0 for quantities that are not bounded values).
+double limit_of(MessageQuantity q, const ValidationParams& p) noexcept;
+
 /// Decodes and validates one received buffer. `now_us` is the receiver's shared-clock time.
 /// On success fills `out` (with receive_utime = now_us) and returns Reject::accepted.
+/// The bounded values are the message's per-DOF and weight fields (message_fields<Msg>), each
+/// against the limit of its quantity.
 Reject decode_validate(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
                        SequenceTracker& seq, WireLeaderState& out);
 Reject decode_validate(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
                        SequenceTracker& seq, WireFollowerForce& out);
 Reject decode_validate(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
                        SequenceTracker& seq, WireFollowerWeights& out);
-
-/// Plain → LCM (comm thread, before publishing).
-void to_lcm(const WireLeaderState& in, std::int64_t config_hash, phaselead_lcm::lcmt_leader_state& out);
-void to_lcm(const WireFollowerForce& in, std::int64_t config_hash, phaselead_lcm::lcmt_follower_force& out);
-void to_lcm(const WireFollowerWeights& in, std::int64_t config_hash, phaselead_lcm::lcmt_follower_weights& out);
 
 }  // namespace phaselead::tools

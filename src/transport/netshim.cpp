@@ -58,9 +58,9 @@ Reject NetShim::validate(int channel, const void* data, int size, std::int64_t n
   if (size > kMaxBytes) return Reject::wrong_size;
   Reject r = Reject::decode_failed;
   switch (channel) {
-    case 0: r = decode_validate(data, size, now_us, vp_[0], seq_[0], scratch_state_); utime = scratch_state_.h.utime; break;
-    case 1: r = decode_validate(data, size, now_us, vp_[1], seq_[1], scratch_force_); utime = scratch_force_.h.utime; break;
-    case 2: r = decode_validate(data, size, now_us, vp_[2], seq_[2], *scratch_weights_); utime = scratch_weights_->h.utime; break;
+    case 0: r = decode_validate(data, size, now_us, vp_[0], seq_[0], scratch_state_); utime = scratch_state_.msg.utime; break;
+    case 1: r = decode_validate(data, size, now_us, vp_[1], seq_[1], scratch_force_); utime = scratch_force_.msg.utime; break;
+    case 2: r = decode_validate(data, size, now_us, vp_[2], seq_[2], *scratch_weights_); utime = scratch_weights_->msg.utime; break;
     default: break;
   }
   if (r != Reject::accepted) return r;

@@ -1,42 +1,57 @@
 #pragma once
-// Plain, fixed-size images of the LCM messages, as they cross the SPSC queues between the
-// communication thread and the 1 kHz thread. Trivially copyable: no allocation to pass them.
-// (The LCM-generated classes hold std::vector, so they never enter the real-time thread.)
-#include <array>
+// A station message (phaselead/network/messages.hpp) as it crosses the SPSC queues between the
+// communication thread and the 1 kHz thread: the message itself, in the stations' own layout
+// (the 1 kHz side hands `msg` to the station as it is), plus what only the transport knows.
+// Trivially copyable: no allocation to pass it. (The LCM-generated classes hold std::vector, so
+// they never enter the real-time thread; lcm_conversion.hpp converts on the comm thread.)
+//
+// On the wire `msg.utime` is on the session's shared clock (epoch + session time, µs) and
+// `msg.tick` is the sender's session tick; the runtimes shift utime by the epoch
+// (station_runtime.hpp).
 #include <cstdint>
+#include <type_traits>
+
+#include "phaselead/network/messages.hpp"
 
 namespace phaselead::tools {
 
-inline constexpr int kWireMaxDof = 3;
-inline constexpr int kWireMaxWeights = 256;  ///< N = 2L+1 per DOF; L ≤ 127 frequencies
-
-/// Fields every data message carries, plus receive-side bookkeeping.
-struct WireHeader {
-  std::int64_t utime{0};         ///< [µs] source time (shared time base)
-  std::int64_t seq{0};
-  std::int64_t tick{0};          ///< sender's tick index of the sample
-  std::int64_t instance_id{0};
-  std::int64_t receive_utime{0}; ///< [µs] when the comm thread accepted it (monitoring)
-  std::int32_t num_dof{0};
+template <class Msg>
+  requires is_message_v<Msg>
+struct Wire {
+  Msg msg{};
+  std::int64_t seq{0};            ///< +1 per message of this sender instance, from 0
+  std::int64_t instance_id{0};    ///< random id of the sender's process instance
+  std::int64_t receive_utime{0};  ///< [µs] when the comm thread accepted it (inbound; not sent)
 };
 
-struct WireLeaderState {
-  WireHeader h;
-  std::array<double, kWireMaxDof> position{};  ///< [m]
-  std::array<double, kWireMaxDof> velocity{};  ///< [m/s]
-};
+using WireLeaderState = Wire<LeaderState>;
+using WireFollowerForce = Wire<FollowerForce>;
+using WireFollowerWeights = Wire<FollowerWeights>;
 
-struct WireFollowerForce {
-  WireHeader h;
-  std::array<double, kWireMaxDof> force{};     ///< [N]
-  std::array<double, kWireMaxDof> position{};  ///< [m]
-};
+static_assert(std::is_trivially_copyable_v<WireFollowerWeights>);
 
-struct WireFollowerWeights {
-  WireHeader h;
-  std::int32_t num_weights{0};
-  std::array<double, kWireMaxDof * kWireMaxWeights> weights{};  ///< [dof][weight], row-major
-  std::array<double, kWireMaxDof> force{};                      ///< [N]
-};
+/// A received message for its station: utime from the shared clock to session time.
+template <class Msg>
+Msg& to_session_time(Wire<Msg>& w, std::int64_t epoch_utime) noexcept {
+  w.msg.utime -= epoch_utime;
+  return w.msg;
+}
+
+/// A station's outgoing message (already in `w.msg`) for the wire: utime from session time to
+/// the shared clock, the session tick `n`, the next sequence number and the sender's instance.
+template <class Msg>
+void stamp_for_sending(Wire<Msg>& w, std::int64_t epoch_utime, std::int64_t n, std::int64_t& next_seq,
+                       std::int64_t instance_id) noexcept {
+  w.msg.utime += epoch_utime;
+  w.msg.tick = n;
+  w.seq = next_seq++;
+  w.instance_id = instance_id;
+}
+
+/// The fields of the LCM types that are not message fields: the envelope's (seq, instance_id,
+/// sent), the session's configuration hash and the authentication trailer
+/// (transport/message_auth.hpp). Every LCM data type is exactly these plus its message's fields
+/// (tests/test_tools_message_schema.cpp reads the .lcm files to check it).
+inline constexpr const char* kTransportOnlyLcmFields[] = {"seq", "config_hash", "instance_id", "key_id", "auth_tag"};
 
 }  // namespace phaselead::tools

@@ -65,10 +65,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       WireLeaderState out;
       const ValidationParams p = params(0);
       if (decode_validate(buf, n, kNowUs, p, seq, out) == Reject::accepted) {
-        require(out.h.num_dof == 1);
-        finite_within(out.position, 1, p.max_abs_position_m);
-        finite_within(out.velocity, 1, p.max_abs_velocity_mps);
-        require(out.h.utime <= kNowUs + p.future_tolerance_us);
+        require(out.msg.num_dof == 1);
+        finite_within(out.msg.position, 1, p.max_abs_position_m);
+        finite_within(out.msg.velocity, 1, p.max_abs_velocity_mps);
+        require(out.msg.utime <= kNowUs + p.future_tolerance_us);
       }
       break;
     }
@@ -76,9 +76,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       WireFollowerForce out;
       const ValidationParams p = params(0);
       if (decode_validate(buf, n, kNowUs, p, seq, out) == Reject::accepted) {
-        require(out.h.num_dof == 1);
-        finite_within(out.force, 1, p.max_abs_force_n);
-        finite_within(out.position, 1, p.max_abs_position_m);
+        require(out.msg.num_dof == 1);
+        finite_within(out.msg.force, 1, p.max_abs_force_n);
+        finite_within(out.msg.position, 1, p.max_abs_position_m);
       }
       break;
     }
@@ -86,9 +86,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       static WireFollowerWeights out;  // 6 kB: not on the fuzzer's stack
       const ValidationParams p = params(61);
       if (decode_validate(buf, n, kNowUs, p, seq, out) == Reject::accepted) {
-        require(out.num_weights == 61 && out.h.num_dof == 1);
-        for (int k = 0; k < 61; ++k) require(std::isfinite(out.weights[static_cast<std::size_t>(k)]));
-        finite_within(out.force, 1, p.max_abs_force_n);
+        require(out.msg.num_weights == 61 && out.msg.num_dof == 1);
+        for (int k = 0; k < 61; ++k) require(std::isfinite(out.msg.weights[static_cast<std::size_t>(k)]));
+        finite_within(out.msg.force, 1, p.max_abs_force_n);
       }
       break;
     }

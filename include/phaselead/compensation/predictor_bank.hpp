@@ -15,6 +15,7 @@
 
 #include "phaselead/compensation/baseline_predictors.hpp"
 #include "phaselead/core/gain_sequence.hpp"
+#include "phaselead/core/rbmflc.hpp"
 
 namespace phaselead {
 
@@ -31,6 +32,18 @@ struct RbmflcMemberParams {
   /// white-jerk PSD (a smooth trend that follows slow voluntary motion without lag and leaves a
   /// tremor band to the harmonics; BMFLC's tremor use, Veluvolu & Ang 2011). 0: no trend.
   double trend_jerk_psd = 0.0;
+
+  /// The member's R-BMFLC at update period `update_dt` [s]: λ = e^(−Δt/τ_λ), α = e^(−Δt/τ_α).
+  [[nodiscard]] RbmflcParams rbmflc_params(double update_dt, GainUpdate update) const {
+    RbmflcParams r;
+    r.grid = grid;
+    r.lambda = std::exp(-update_dt / lambda_memory_s);
+    r.alpha = std::exp(-update_dt / alpha_memory_s);
+    r.delta = delta;
+    r.update_dt = update_dt;
+    r.update = update;
+    return r;
+  }
   void validate() const {
     grid.validate();
     if (!(trend_jerk_psd >= 0.0) || !std::isfinite(trend_jerk_psd))
@@ -125,25 +138,16 @@ class PredictorBank {
     if (Dof != Eigen::Dynamic && dof != Dof) throw std::invalid_argument("predictor bank: dof does not match Dof");
     gains_.reserve(p_.rbmflc.size());
     for (const auto& m : p_.rbmflc) {
-      GainParams g;
-      g.grid = m.grid;
-      g.lambda = std::exp(-p_.update_dt / m.lambda_memory_s);
-      g.delta = m.delta;
-      g.update_dt = p_.update_dt;
-      g.update = p_.update;
+      const RbmflcParams r = m.rbmflc_params(p_.update_dt, p_.update);
       int group = -1;
-      for (std::size_t i = 0; i < gains_.size(); ++i) {
-        const GainParams& o = gains_[i].params();
-        if (o.grid.f_min == g.grid.f_min && o.grid.f_max == g.grid.f_max && o.grid.df == g.grid.df &&
-            o.lambda == g.lambda && o.delta == g.delta)
-          group = static_cast<int>(i);
-      }
+      for (std::size_t i = 0; i < gains_.size(); ++i)
+        if (gains_[i].params().same_uniform_gains(r)) group = static_cast<int>(i);
       if (group < 0) {
         group = static_cast<int>(gains_.size());
-        gains_.emplace_back(g);
+        gains_.emplace_back(r.gain_params());
       }
       const int n = gains_[static_cast<std::size_t>(group)].basis().size();
-      rb_.push_back({group, Scalar(std::exp(-p_.update_dt / m.alpha_memory_s)), m.xi, Matrix::Zero(n, dof), Kernel::Zero(n), -1});
+      rb_.push_back({group, Scalar(r.alpha), m.xi, Matrix::Zero(n, dof), Kernel::Zero(n), -1});
       if (m.trend_jerk_psd > 0.0) {
         rb_.back().trend = static_cast<int>(trends_.size());
         trends_.emplace_back(KalmanPredictorParams{m.trend_jerk_psd, 1e-8, 1.0}, dof);

@@ -27,11 +27,13 @@ inline GainUpdate gain_update_from_string(const std::string& s) {
   throw std::invalid_argument("unknown update '" + s + "' (" + detail::names_list(kGainUpdateNames) + ")");
 }
 
+/// The gain half of the R-BMFLC parameters (RbmflcParams, rbmflc.hpp, adds the model forgetting
+/// α). Defaults: the tuned preset (grid, λ, δ; see RbmflcParams for where they come from).
 struct GainParams {
-  HarmonicGrid grid{};
-  double lambda = 0.98;             ///< correlation forgetting factor per update, (0, 1]
-  double delta = 0.1;               ///< regularisation δ ≥ 0 (δ = 0 needs R to become full rank)
-  double update_dt = 1e-3;          ///< [s] nominal time between updates (kRotating, kPeriodicTable)
+  HarmonicGrid grid{0.1, 1.5, 0.1};    ///< frequency grid (L = 15, N = 31)
+  double lambda = 0.9540823928561305;  ///< correlation forgetting λ per update at 1 kHz, (0, 1]
+  double delta = 1e-4;                 ///< regularisation δ ≥ 0 (δ = 0 needs R to become full rank)
+  double update_dt = 1e-3;  ///< [s] time between updates (sample period × decimation; kRotating, kPeriodicTable)
   GainUpdate update = GainUpdate::kRotating;
   double steady_tolerance = 1e-11;  ///< relative ‖K − QK_prev‖ that ends the transient (fast modes)
   double cg_tolerance = 1e-11;      ///< relative residual of the kRecursive solve

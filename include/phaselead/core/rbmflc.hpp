@@ -22,22 +22,17 @@ inline double forgetting_from_memory(double rho, double window_s, double update_
   return std::pow(rho, update_dt / window_s);
 }
 
-struct RbmflcParams {
+/// The R-BMFLC's parameters: its gain half (GainParams: grid, λ, δ, update rate and mode, each
+/// defined there once) plus the model forgetting α. An RbmflcParams is a GainParams, so
+/// `p.grid`, `p.lambda`, ... and GainSequence(p) work on it directly.
+struct RbmflcParams : GainParams {
   // Defaults = the tuned preset of phaselead-tune (paper §IV procedure, SPEC §7; see
   // scenarios/params/tuned.toml and README "Tuning"): f_max = 1.5 Hz minimised the ANC (eq. 15)
   // over 1..5 Hz × 50..150 ms; memories τ_λ = 21.3 ms and τ_α = 8.65 s (factor = e^(−Δt/τ) at
   // 1 kHz) and δ = 1e-4 (the search's lower bound) minimise the mean NC; ξ = 1.0 (delay_compensator.hpp).
-  // Held-out one-port NRMSE at 100 ms: 0.11 (hand(): 0.18, paper(): 8.7).
-  HarmonicGrid grid{0.1, 1.5, 0.1};    ///< frequency grid (L = 15, N = 31)
-  double lambda = 0.9540823928561305;  ///< correlation forgetting λ per update at 1 kHz, (0, 1]
-  double alpha = 0.9998843375330745;   ///< model forgetting α per update at 1 kHz, (0, 1]
-  double delta = 1e-4;                 ///< regularisation δ ≥ 0
-  double update_dt = 1e-3;     ///< [s] time between updates (sample period × decimation)
-  GainUpdate update = GainUpdate::kRotating;
-  double steady_tolerance = 1e-11;
-  double cg_tolerance = 1e-11;
-  int cg_max_iterations = 16;
-  int cg_refactor_interval = 64;
+  // Held-out one-port NRMSE at 100 ms: 0.11 (hand(): 0.18, paper(): 8.7). grid, λ and δ are
+  // GainParams' defaults.
+  double alpha = 0.9998843375330745;  ///< model forgetting α per update at 1 kHz, (0, 1]
 
   /// The tuned default at 1 kHz (see the member comments).
   static RbmflcParams defaults() { return RbmflcParams{}; }
@@ -66,22 +61,11 @@ struct RbmflcParams {
     return p;
   }
 
-  [[nodiscard]] GainParams gain_params() const {
-    GainParams g;
-    g.grid = grid;
-    g.lambda = lambda;
-    g.delta = delta;
-    g.update_dt = update_dt;
-    g.update = update;
-    g.steady_tolerance = steady_tolerance;
-    g.cg_tolerance = cg_tolerance;
-    g.cg_max_iterations = cg_max_iterations;
-    g.cg_refactor_interval = cg_refactor_interval;
-    return g;
-  }
+  /// The gain half.
+  [[nodiscard]] const GainParams& gain_params() const noexcept { return *this; }
 
   void validate() const {
-    gain_params().validate();
+    GainParams::validate();
     if (!(alpha > 0.0 && alpha <= 1.0))
       throw std::invalid_argument("alpha must be in (0, 1] (got " + std::to_string(alpha) + ")");
   }

@@ -1,12 +1,21 @@
 #pragma once
-// Plain messages exchanged by the leader and follower stations (leader_station.hpp,
-// follower_station.hpp). Fixed size and trivially copyable: they cross delay lines and SPSC queues
-// without allocation. Field layout mirrors the LCM wire images (src/transport/wire_messages.hpp), so
-// converting is a field-by-field copy. Every message carries its source time (utime, µs, on the
-// clock shared by both sides) and a sequence number.
+// The leader/follower messages: one definition each, used by the stations (leader_station.hpp,
+// follower_station.hpp), the simulator's delay lines, the processes' SPSC queues and the
+// transport. Fixed size and trivially copyable: they cross delay lines and queues without
+// allocation. Every message carries its source time (utime, µs) and the sender's sample index.
+//
+// Each message lists its fields once (message_fields<Msg>): name, unit, quantity and extent, in
+// the order of its LCM type (src/lcmtypes/lcmt_*.lcm, whose fields have the same names). That
+// list drives the conversion to and from the LCM types and the receiver's range checks
+// (src/transport/lcm_conversion.hpp, message_validation.cpp); adding a field is one line here and
+// one in the .lcm file (tests/test_tools_message_schema.cpp checks that the two agree).
+// What only the transport knows (the per-instance sequence number, the sender's instance id, the
+// receive time, the session hash, the authentication tag) is not part of these structs
+// (src/transport/wire_messages.hpp).
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace phaselead {
 
@@ -19,7 +28,7 @@ inline double from_utime(std::int64_t us) noexcept { return static_cast<double>(
 /// leader -> follower: leader state at its source time.
 struct LeaderState {
   std::int64_t utime = 0;  ///< [µs] source time
-  std::int64_t seq = 0;    ///< sender's sample index (tick)
+  std::int64_t tick = 0;   ///< sender's sample index
   std::int32_t num_dof = 0;
   std::array<double, kMsgMaxDof> position{};  ///< [m] device coordinates
   std::array<double, kMsgMaxDof> velocity{};  ///< [m/s]
@@ -29,8 +38,8 @@ struct LeaderState {
 /// `force` is in the feedback convention of passivity_common.hpp: the environment's push-back,
 /// i.e. minus the measured force on the follower end effector in device coordinates.
 struct FollowerForce {
-  std::int64_t utime = 0;
-  std::int64_t seq = 0;
+  std::int64_t utime = 0;  ///< [µs] source time
+  std::int64_t tick = 0;   ///< sender's sample index
   std::int32_t num_dof = 0;
   std::array<double, kMsgMaxDof> force{};     ///< [N] push-back convention
   std::array<double, kMsgMaxDof> position{};  ///< [m] follower position (monitoring)
@@ -39,12 +48,98 @@ struct FollowerForce {
 /// follower -> leader (two-port): R-BMFLC weights W(t_s) after the update at t_s, plus the raw
 /// force sample (used while the compensator is off, and for logging).
 struct FollowerWeights {
-  std::int64_t utime = 0;
-  std::int64_t seq = 0;
+  std::int64_t utime = 0;  ///< [µs] source time
+  std::int64_t tick = 0;   ///< sender's sample index
   std::int32_t num_dof = 0;
   std::int32_t num_weights = 0;  ///< kernel size N per DOF
-  std::array<double, kMsgMaxDof * kMsgMaxWeights> weights{};  ///< [dof][weight], row-major
-  std::array<double, kMsgMaxDof> force{};                     ///< [N] push-back convention
+  /// [N] per kernel entry, [dof][weight] packed: entry (d, j) at d * num_weights + j.
+  std::array<double, kMsgMaxDof * kMsgMaxWeights> weights{};
+  std::array<double, kMsgMaxDof> force{};  ///< [N] push-back convention
 };
+
+/// What a field measures (the receiver bounds each quantity by its own limit).
+enum class MessageQuantity { source_time, sample_index, count, position, velocity, force, weight };
+/// How many values a field holds: one, num_dof, or num_dof × num_weights.
+enum class MessageExtent { one, per_dof, per_dof_weight };
+
+/// One message field: `name` is also the field's name in the message's LCM type.
+struct MessageField {
+  const char* name;
+  const char* unit;
+  MessageQuantity quantity;
+  MessageExtent extent = MessageExtent::one;
+};
+
+template <class T>
+inline constexpr bool is_message_v =
+    std::is_same_v<T, LeaderState> || std::is_same_v<T, FollowerForce> || std::is_same_v<T, FollowerWeights>;
+
+namespace detail {
+// `get(m)` is the member of that name of any struct `m` that has it (the message itself, or its
+// LCM type): one list serves both sides of a conversion.
+template <class Visitor>
+constexpr void message_fields(std::type_identity<LeaderState>, Visitor&& v) {
+  using enum MessageQuantity;
+  using enum MessageExtent;
+  v(MessageField{"utime", "us", source_time}, [](auto& m) -> auto& { return m.utime; });
+  v(MessageField{"tick", "1", sample_index}, [](auto& m) -> auto& { return m.tick; });
+  v(MessageField{"num_dof", "1", count}, [](auto& m) -> auto& { return m.num_dof; });
+  v(MessageField{"position", "m", position, per_dof}, [](auto& m) -> auto& { return m.position; });
+  v(MessageField{"velocity", "m/s", velocity, per_dof}, [](auto& m) -> auto& { return m.velocity; });
+}
+template <class Visitor>
+constexpr void message_fields(std::type_identity<FollowerForce>, Visitor&& v) {
+  using enum MessageQuantity;
+  using enum MessageExtent;
+  v(MessageField{"utime", "us", source_time}, [](auto& m) -> auto& { return m.utime; });
+  v(MessageField{"tick", "1", sample_index}, [](auto& m) -> auto& { return m.tick; });
+  v(MessageField{"num_dof", "1", count}, [](auto& m) -> auto& { return m.num_dof; });
+  v(MessageField{"force", "N", force, per_dof}, [](auto& m) -> auto& { return m.force; });
+  v(MessageField{"position", "m", position, per_dof}, [](auto& m) -> auto& { return m.position; });
+}
+template <class Visitor>
+constexpr void message_fields(std::type_identity<FollowerWeights>, Visitor&& v) {
+  using enum MessageQuantity;
+  using enum MessageExtent;
+  v(MessageField{"utime", "us", source_time}, [](auto& m) -> auto& { return m.utime; });
+  v(MessageField{"tick", "1", sample_index}, [](auto& m) -> auto& { return m.tick; });
+  v(MessageField{"num_dof", "1", count}, [](auto& m) -> auto& { return m.num_dof; });
+  v(MessageField{"num_weights", "1", count}, [](auto& m) -> auto& { return m.num_weights; });
+  v(MessageField{"weights", "N", weight, per_dof_weight}, [](auto& m) -> auto& { return m.weights; });
+  v(MessageField{"force", "N", force, per_dof}, [](auto& m) -> auto& { return m.force; });
+}
+}  // namespace detail
+
+/// The one description of Msg: `v(MessageField, get)` per field in LCM order, where `get(x)`
+/// returns the field's member of `x` (a Msg, or any struct with the same member names).
+template <class Msg, class Visitor>
+  requires is_message_v<Msg>
+constexpr void message_fields(Visitor&& v) {
+  detail::message_fields(std::type_identity<Msg>{}, v);
+}
+
+/// `v(MessageField, member)` for every field of `m` (Msg or const Msg).
+template <class Msg, class Visitor>
+  requires is_message_v<std::remove_const_t<Msg>>
+constexpr void for_each_field(Msg& m, Visitor&& v) {
+  message_fields<std::remove_const_t<Msg>>([&](const MessageField& f, auto get) { v(f, get(m)); });
+}
+
+/// `v(MessageField, m.member, other.member)` for every field: `other` is any struct with the same
+/// member names (e.g. the LCM type); a name it lacks does not compile.
+template <class Msg, class Other, class Visitor>
+  requires is_message_v<std::remove_const_t<Msg>>
+constexpr void for_each_field(Msg& m, Other& other, Visitor&& v) {
+  message_fields<std::remove_const_t<Msg>>([&](const MessageField& f, auto get) { v(f, get(m), get(other)); });
+}
+
+/// Number of fields in Msg's description.
+template <class Msg>
+  requires is_message_v<Msg>
+constexpr int message_field_count() {
+  int n = 0;
+  message_fields<Msg>([&](const MessageField&, auto) { ++n; });
+  return n;
+}
 
 }  // namespace phaselead

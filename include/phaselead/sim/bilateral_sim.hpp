@@ -178,7 +178,7 @@ class BilateralSim {
   // The follower's force sample of this tick (what FollowerStation would send), undelayed.
   const FollowerForce& current_force_msg(const DeviceReading<Scalar, Dof>& rf, double t) noexcept {
     oracle_msg_.utime = to_utime(t);
-    oracle_msg_.seq = n_;
+    oracle_msg_.tick = n_;
     oracle_msg_.num_dof = Dof;
     for (int i = 0; i < Dof; ++i) {
       oracle_msg_.force[i] = rf.has_force_sensor ? -static_cast<double>(rf.force[i]) : 0.0;

@@ -127,12 +127,12 @@ class FollowerStation {
       for (int d = 0; d < Dof; ++d)
         for (int j = 0; j < nw; ++j) wmsg_.weights[d * nw + j] = static_cast<double>(w(j, d));
       wmsg_.utime = ut;
-      wmsg_.seq = n_;
+      wmsg_.tick = n_;
       for (int i = 0; i < Dof; ++i) wmsg_.force[i] = static_cast<double>(k.env_force[i]);
       k.sends_weights = true;
     }
     k.force_msg.utime = ut;
-    k.force_msg.seq = n_;
+    k.force_msg.tick = n_;
     k.force_msg.num_dof = Dof;
     for (int i = 0; i < Dof; ++i) {
       k.force_msg.force[i] = static_cast<double>(k.env_force[i]);

@@ -5,7 +5,7 @@
 // Per 1 kHz tick:
 //   1. call on_follower_force() / on_follower_weights() for every follower message received
 //      since the last tick (in arrival order);
-//   2. tick(reading, now): builds the outgoing LeaderState (position, velocity, source time, seq),
+//   2. tick(reading, now): builds the outgoing LeaderState (position, velocity, source time, tick),
 //      forms the reflected force -- the newest raw sample (compensator off or mode none), the
 //      one-port compensator output (predictor rbmflc: the paper's R-BMFLC; adaptive: the
 //      self-adapting bank, adaptive_compensator.hpp), or the two-port regenerator output --, applies the stale-input
@@ -129,8 +129,8 @@ class LeaderStation {
     if (m.num_dof != Dof || !finite(m.force)) { ++counters_.rejected; return; }
     if (!accept_time(m.utime)) return;
     for (int i = 0; i < Dof; ++i) raw_[i] = Scalar(m.force[i]);
-    if (one_) one_->receive(raw_, from_utime(m.utime), m.seq, now);
-    if (adaptive_) adaptive_->receive(raw_, from_utime(m.utime), m.seq, now);
+    if (one_) one_->receive(raw_, from_utime(m.utime), m.tick, now);
+    if (adaptive_) adaptive_->receive(raw_, from_utime(m.utime), m.tick, now);
   }
 
   /// Two-port: weights W(t_s) and the raw force sample.
@@ -154,7 +154,7 @@ class LeaderStation {
   const Tick& tick(const DeviceReading<Scalar, Dof>& r, double now) noexcept {
     Tick& k = tick_;
     k.state.utime = to_utime(now);
-    k.state.seq = seq_++;
+    k.state.tick = n_++;
     k.state.num_dof = Dof;
     for (int i = 0; i < Dof; ++i) {
       k.state.position[i] = static_cast<double>(r.position[i]);
@@ -244,7 +244,7 @@ class LeaderStation {
   V raw_ = V::Zero();
   Tick tick_{};
   LeaderCounters counters_{};
-  std::int64_t seq_ = 0, last_utime_ = 0;
+  std::int64_t n_ = 0, last_utime_ = 0;  // n_: own sample index
   bool has_ = false, started_ = false;
   double t0_ = 0.0, gain_ = 1.0;
 };
