@@ -5,7 +5,10 @@
 #include <stdexcept>
 
 #include "expect_throw_message.hpp"
+#include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/core/gain_sequence.hpp"
+#include "phaselead/network/delay_models.hpp"
+#include "phaselead/sim/signal_corpus.hpp"
 #include "phaselead/rt/realtime_policy.hpp"
 #include "phaselead/stations/compensator_mode.hpp"
 
@@ -31,4 +34,22 @@ TEST(EnumNames, NoSilentAliases) {
     EXPECT_THROW_MESSAGE(compensator_mode_from_string(alias), std::invalid_argument, "(none|one_port|two_port)");
   EXPECT_FALSE(parse_realtime_policy("best_effort").has_value());
   EXPECT_EQ(detail::names_list(kRealtimePolicyNames), "require|best-effort|off");
+}
+
+// The tables added with the one TOML reader: every value named once, every name parses back.
+TEST(EnumNames, DelayAndSignalTablesRoundTrip) {
+  for (const auto& e : kDelayEstimateNames) EXPECT_EQ(detail::value_named(kDelayEstimateNames, to_string(e.value)), e.value);
+  EXPECT_EQ(detail::names_list(kDelayEstimateNames), "measured|filtered|configured");
+  for (const auto& e : kDelayProfileNames) EXPECT_EQ(detail::value_named(kDelayProfileNames, to_string(e.value)), e.value);
+  for (const auto& e : signals::kSignalKindNames)
+    EXPECT_EQ(signals::signal_kind_from_string(signals::to_string(e.value)), e.value);
+  // Every kind has its description, and only one.
+  for (const auto& e : signals::kSignalKindNames) {
+    int described = 0;
+    for (const auto& k : signals::kKinds) described += k.kind == e.value;
+    EXPECT_EQ(described, 1) << e.name;
+  }
+  EXPECT_EQ(signals::kKinds.size(), signals::kSignalKindNames.size());
+  EXPECT_THROW_MESSAGE(signals::signal_kind_from_string("Reaching"), std::invalid_argument,
+                       "unknown signal kind 'Reaching' (reaching|multi-target|tremor|pursuit|contact-force|mixture|wander)");
 }

@@ -17,6 +17,7 @@
 #include "phaselead/compensation/baseline_predictors.hpp"
 #include "phaselead/compensation/offline.hpp"
 #include "phaselead/sim/signal_corpus.hpp"
+#include "config/exit_code.hpp"
 
 using namespace phaselead;
 namespace sg = phaselead::signals;
@@ -170,7 +171,7 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {
     fmt::print(stderr, "phaselead-evaluate: error: {}\n", e.what());
-    return 1;
+    return tools::kExitUsage;
   }
-  return 0;
+  return tools::kExitOk;
 }

@@ -8,6 +8,7 @@
 #include "config/cli_checks.hpp"
 #include "config/csv.hpp"
 #include "transport/session_key.hpp"
+#include "config/exit_code.hpp"
 
 int main(int argc, char** argv) {
   using namespace phaselead::tools;
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
     fmt::print("wrote key id {} to {}\n", k.key_id, path);
   } catch (const ToolError& e) {
     std::cerr << "phaselead-keygen: " << e.what() << "\n";
-    return 1;
+    return kExitUsage;
   }
-  return 0;
+  return kExitOk;
 }

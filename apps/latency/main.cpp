@@ -29,6 +29,7 @@
 #include "phaselead/rt/realtime_policy.hpp"
 #include "config/app_common.hpp"
 #include "transport/lcm_comm.hpp"
+#include "config/cli_checks.hpp"
 
 using namespace phaselead;
 using namespace phaselead::tools;
@@ -59,7 +60,7 @@ int run_loop(double duration, const RealtimeParams& rp) {
   t.join();
   nlohmann::json j = {{"loop", to_json(stats->summary())}, {"realtime", to_json(rep)}};
   std::cout << j.dump(2) << "\n";
-  return rep.ok ? 0 : kExitRealtime;
+  return rep.ok ? kExitOk : kExitRealtime;
 }
 
 // ---- raw LCM ping-pong ---------------------------------------------------------------------
@@ -197,7 +198,7 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
   nlohmann::json j = {{"mode", mode}, {"url", url}, {"round_trip_us", hist_json(*rtt)},
                       {"one_way_us", hist_json(*one_way)}, {"timeouts", timeouts}};
   std::cout << j.dump(2) << "\n";
-  return 0;
+  return kExitOk;
 }
 
 int run_inject(const std::string& channel, const std::string& url) {
@@ -232,7 +233,7 @@ int run_inject(const std::string& channel, const std::string& url) {
   pub(real);                                                      // seq_backwards (duplicate)
   m = real; m.instance_id ^= 0x5a5a; m.utime -= 1000; m.seq = 0; pub(m);  // stale_instance
   fmt::print("injected 9 bad variants of seq {} on {}\n", real.seq, channel);
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace
@@ -244,10 +245,10 @@ int main(int argc, char** argv) {
   int priority = 80, cpu = -1, count = 5000, pp_prio = 70;
   std::string rt = "best-effort", mode = "raw", url = kDefaultLcmUrl;
   auto* loop = app.add_subcommand("loop", "1 kHz PeriodicLoop wake-up latency");
-  loop->add_option("--duration", duration, "seconds");
+  loop->add_option("--duration", duration, "seconds")->check(finite_in(1e-3, 86400));
   loop->add_option("--priority", priority, "SCHED_FIFO priority");
   loop->add_option("--cpu", cpu, "pin to CPU");
-  loop->add_option("--rt", rt, "require | best-effort | off")->check(CLI::IsMember({"require", "best-effort", "off"}));
+  loop->add_option("--rt", rt, detail::names_list(kRealtimePolicyNames))->check(one_of(kRealtimePolicyNames));
   auto* pp = app.add_subcommand("pingpong", "LCM round trip: raw vs through the comm thread");
   pp->add_option("--mode", mode, "raw | comm")->check(CLI::IsMember({"raw", "comm"}));
   pp->add_option("--count", count, "round trips (one per ms)");
@@ -262,7 +263,7 @@ int main(int argc, char** argv) {
     if (*inj) return run_inject(channel, url);
     if (*loop) {
       RealtimeParams rp;
-      rp.policy = parse_realtime_policy(rt).value_or(RealtimePolicy::best_effort);
+      rp.policy = *parse_realtime_policy(rt);  // checked by one_of
       rp.priority = priority;
       rp.cpu = cpu;
       return run_loop(duration, rp);

@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
     if (list) {
       fmt::print("{:<15} {:<5} {}\n{:<15} {:<5} {}\n", "kind", "unit", "draws from", "paper-reaching", "m",
                  "minimum-jerk moves home <-> 0.2-0.3 m, 0.25-1.5 Hz switching (SPEC §6)");
-      for (const auto& k : phaselead::signals::kKinds) fmt::print("{:<15} {:<5} {}\n", k.name, k.unit, k.summary);
-      return 0;
+      for (const auto& k : phaselead::signals::kKinds)
+        fmt::print("{:<15} {:<5} {}\n", phaselead::signals::to_string(k.kind), k.unit, k.summary);
+      return phaselead::tools::kExitOk;
     }
     if (output.empty()) throw phaselead::tools::ToolError("--output is required");
     const bool paper = kind == "paper-reaching";

@@ -48,11 +48,11 @@ int main(int argc, char** argv) {
     for (const auto& r : key_ranges()) std::cout << fmt::format("{:<12} {:<22} {}\n", r.table, r.key, describe(r));
     for (const auto& c : choice_keys())
       std::cout << fmt::format("{:<12} {:<22} {} (default {}; {})\n", c.table, c.key, c.choices, c.fallback, c.meaning);
-    return 0;
+    return kExitOk;
   }
   if (scenario.empty()) {
     std::cerr << "phaselead-sim: a scenario file is required (see --help)\n";
-    return 1;
+    return kExitUsage;
   }
 
   try {
@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
       }
       std::cout << "sweep summary: " << jp << "\n";
       if (plot) run_plot(plot_sweep_args(base, jp, stem + "_sweep.png"));
-      return 0;
+      return kExitOk;
     }
     RunOutputs out;
     if (plot && no_csv) throw ToolError("--plot needs the CSV log: drop --no-csv");
@@ -90,7 +90,7 @@ int main(int argc, char** argv) {
     if (!quiet) std::cout << format_table(base, j);
     std::cout << "summary: " << jp << (out.csv.empty() ? "" : ", log: " + out.csv) << "\n";
     if (plot) run_plot(plot_run_args(base, out.csv, out.weights_csv, jp, stem + ".png"));
-    return 0;
+    return kExitOk;
   } catch (const std::exception& e) {
     std::cerr << "phaselead-sim: " << e.what() << "\n";
     return kExitUsage;

@@ -4,15 +4,16 @@
 //
 //   phaselead-tune-bilateral scenarios/fig19_reactive_one_port.toml --train 1-4 --heldout 101-110 \
 //       --heldout-operator operator.contact_stiffness=400,operator.contact_damping=20 --json tuned.json
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
 
+#include "config/atomic_write.hpp"
 #include "config/csv.hpp"
 #include "tune/bilateral_tune.hpp"
 #include "tune/tune.hpp"
+#include "config/exit_code.hpp"
 
 using namespace phaselead::tools;
 
@@ -57,14 +58,16 @@ int main(int argc, char** argv) {
     const auto rep = tune_bilateral::run(o);
     const std::string md = tune_bilateral::format_report(rep);
     std::cout << md;
-    if (!json_path.empty()) std::ofstream(json_path) << rep.dump(2) << "\n";
-    if (!md_path.empty()) std::ofstream(md_path) << md;
-    return 0;
-  } catch (const ToolError& e) {
+    try {
+      if (!json_path.empty()) write_text_atomically(json_path, rep.dump(2) + "\n");
+      if (!md_path.empty()) write_text_atomically(md_path, md);
+    } catch (const ToolError& e) {
+      std::cerr << "phaselead-tune-bilateral: " << e.what() << "\n";
+      return kExitWrite;
+    }
+    return kExitOk;
+  } catch (const std::exception& e) {  // a bad scenario, option or run (was 2 for a ToolError: 2 is a safety abort)
     std::cerr << "phaselead-tune-bilateral: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "phaselead-tune-bilateral: " << e.what() << "\n";
-    return 1;
+    return kExitUsage;
   }
 }

@@ -21,8 +21,8 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--lcm-url", lcm_url, "LCM provider URL (default: udpm, ttl=0 = this host only)");
   app.add_option("--channel-prefix", prefix, "LCM channel name prefix");
   app.add_option("--duration", duration_s, "run length [s] (default: the scenario's)")->check(finite_in(1e-3, 86400));
-  app.add_option("--rt", rt, "real-time policy: require | best-effort | off")
-      ->check(CLI::IsMember({"require", "best-effort", "off"}));
+  app.add_option("--rt", rt, "real-time policy: " + detail::names_list(kRealtimePolicyNames))
+      ->check(one_of(kRealtimePolicyNames));
   app.add_option("--priority", priority, "SCHED_FIFO priority of the real-time thread")->check(CLI::Range(1, 99));
   app.add_option("--cpu", cpu, "pin the real-time thread to this CPU (-1: no pinning)")->check(finite_in(-1, 4095, true));
   app.add_option("--log-dir", log_dir, "directory for CSV logs and JSON statistics");
@@ -35,7 +35,7 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--clocks", clocks,
                  "estimate: measure the offset to the leader's clock (time transfer on the session); "
                  "synchronised: the hosts' clocks already agree (chrony/PTP), use them as they are")
-      ->check(CLI::IsMember({"estimate", "synchronised", "synchronized"}));
+      ->check(one_of(kClockSourceNames));
   app.add_option("--test-clock-ppm", test_clock_ppm,
                  "testing: this process's clock runs this many ppm fast (negative: slow), |ppm| <= 1000")
       ->check(finite_in(-1000, 1000))

@@ -12,11 +12,20 @@
 #include <toml++/toml.h>
 
 #include "config/exit_code.hpp"
+#include "phaselead/detail/enum_names.hpp"
 #include "phaselead/rt/loop_statistics.hpp"
 #include "phaselead/rt/realtime_policy.hpp"
 #include "transport/lcm_comm.hpp"
 
 namespace phaselead::tools {
+
+/// --clocks: how a process relates its clock to the leader's.
+enum class ClockSource {
+  estimate,      ///< time transfer with the leader (transport/time_sync.hpp)
+  synchronised,  ///< the hosts' clocks already agree (chrony / PTP): nothing estimated
+};
+inline constexpr detail::EnumNames<ClockSource, 2> kClockSourceNames{{
+    {ClockSource::estimate, "estimate"}, {ClockSource::synchronised, "synchronised"}}};
 
 /// Options every distributed process takes on top of the scenario file.
 struct DistributedOptions {
@@ -34,9 +43,7 @@ struct DistributedOptions {
   bool quiet{false};
   std::string key_file;                 ///< --key (default $PHASELEAD_KEY_FILE): pre-shared session key
   bool insecure{false};                 ///< --insecure: no authentication (announced at every start)
-  /// --clocks: "estimate" (time transfer with the leader, transport/time_sync.hpp) or
-  /// "synchronised" (the hosts' clocks already agree, e.g. chrony / PTP: nothing estimated).
-  std::string clocks{"estimate"};
+  std::string clocks{"estimate"};       ///< --clocks, a kClockSourceNames name
   double test_clock_ppm{0};             ///< --test-clock-ppm: run this process's clock fast/slow (tests)
   void add_to(CLI::App& app);
   /// --key / --insecure (leader, follower, netshim: the processes on the links).
@@ -46,7 +53,9 @@ struct DistributedOptions {
   std::shared_ptr<const MessageAuthenticator> authenticator(const std::string& program) const;
   /// Applies the clock-rate test hook (--test-clock-ppm); call once at process start.
   void apply_test_hooks() const;
-  bool clocks_synchronised() const { return clocks == "synchronised" || clocks == "synchronized"; }
+  bool clocks_synchronised() const {
+    return detail::value_named(kClockSourceNames, clocks) == ClockSource::synchronised;
+  }
   /// The scenario overrides these options imply, in phaselead-sim's `--set` syntax.
   std::vector<std::string> overrides() const;
   RealtimeParams realtime() const;      ///< throws CLI::ValidationError on a bad --rt

@@ -1,11 +1,14 @@
 #pragma once
 // Command-line number checks shared by every tool: CLI11's Range/PositiveNumber let NaN through
-// (every comparison with NaN is false), so each numeric flag uses finite_in() instead.
+// (every comparison with NaN is false), so each numeric flag uses finite_in() instead; a flag
+// that names an enum value uses one_of() with the enum's name table.
 #include <cmath>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+
+#include "phaselead/detail/enum_names.hpp"
 
 namespace phaselead::tools {
 
@@ -27,6 +30,17 @@ inline CLI::Validator finite_in(double lo, double hi, bool integer = false) {
         return {};
       },
       fmt::format("{}in [{:g}, {:g}]", integer ? "INT " : "", lo, hi), "FINITE_IN");
+}
+
+/// The flag's value must be one of the names in the enum's table (phaselead/detail/enum_names.hpp).
+template <class E, std::size_t N>
+CLI::Validator one_of(const detail::EnumNames<E, N>& names) {
+  return CLI::Validator(
+      [names](std::string& s) -> std::string {
+        if (detail::value_named(names, s)) return {};
+        return fmt::format("'{}' is not one of {}", s, detail::names_list(names));
+      },
+      detail::names_list(names), "ONE_OF");
 }
 
 }  // namespace phaselead::tools

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlopt.hpp>
 
+#include "phaselead/detail/enum_names.hpp"
 #include "phaselead/sim/reaching_trajectory.hpp"
 #include "config/csv.hpp"
 #include "phaselead/sim/signal_corpus.hpp"
@@ -155,12 +156,16 @@ std::vector<std::uint64_t> parse_seeds(const std::string& spec, const std::strin
   return out;
 }
 
+namespace {
+constexpr detail::EnumNames<nlopt::algorithm, 4> kAlgorithmNames{{{nlopt::LN_BOBYQA, "bobyqa"},
+                                                                  {nlopt::LN_SBPLX, "sbplx"},
+                                                                  {nlopt::LN_NELDERMEAD, "neldermead"},
+                                                                  {nlopt::LN_COBYLA, "cobyla"}}};
+}  // namespace
+
 int nlopt_algorithm(const std::string& name) {
-  if (name == "bobyqa") return nlopt::LN_BOBYQA;
-  if (name == "sbplx") return nlopt::LN_SBPLX;
-  if (name == "neldermead") return nlopt::LN_NELDERMEAD;
-  if (name == "cobyla") return nlopt::LN_COBYLA;
-  throw ToolError("unknown algorithm '" + name + "' (bobyqa|sbplx|neldermead|cobyla)");
+  if (const auto a = detail::value_named(kAlgorithmNames, name)) return *a;
+  throw ToolError("unknown algorithm '" + name + "' (" + detail::names_list(kAlgorithmNames) + ")");
 }
 
 namespace {

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "phaselead/detail/enum_names.hpp"
 #include "phaselead/sim/contact_force_signal.hpp"
 #include "phaselead/sim/human_motion_signals.hpp"
 
@@ -23,21 +24,31 @@ enum class SignalKind { kReaching, kMultiTarget, kTremor, kPursuit, kContactForc
 
 inline constexpr std::uint64_t kHeldOutSeedBase = 1000000;
 
+inline constexpr detail::EnumNames<SignalKind, 7> kSignalKindNames{{
+    {SignalKind::kReaching, "reaching"},
+    {SignalKind::kMultiTarget, "multi-target"},
+    {SignalKind::kTremor, "tremor"},
+    {SignalKind::kPursuit, "pursuit"},
+    {SignalKind::kContactForce, "contact-force"},
+    {SignalKind::kMixture, "mixture"},
+    {SignalKind::kWander, "wander"},
+}};
+
 struct KindInfo {
   SignalKind kind;
-  const char* name;
   const char* unit;
   const char* summary;
 };
 
+/// What each kind draws from (phaselead-signal --list-kinds); names: kSignalKindNames.
 inline constexpr std::array<KindInfo, 7> kKinds{{
-    {SignalKind::kReaching, "reaching", "m", "minimum-jerk reaches 0.3-2.5 s, 5-35 cm, dwells 0-1.5 s"},
-    {SignalKind::kMultiTarget, "multi-target", "m", "3-6 targets, drifting home, moves 0.4-1.5 s"},
-    {SignalKind::kTremor, "tremor", "m", "slow moves + 4-12 Hz tremor 0.5-5 mm, drifting frequency"},
-    {SignalKind::kPursuit, "pursuit", "m", "4-8 sines 0.1-1.5 Hz, 3-12 cm RMS + tracking error"},
-    {SignalKind::kContactForce, "contact-force", "N", "press/hold/release on a 200-2000 N/m wall, 0.5-20 N"},
-    {SignalKind::kMixture, "mixture", "m", "motion kinds switching every 3-8 s, continuous"},
-    {SignalKind::kWander, "wander", "m", "held out: 10 sines 0.05-2 Hz, 2-10 cm RMS"},
+    {SignalKind::kReaching, "m", "minimum-jerk reaches 0.3-2.5 s, 5-35 cm, dwells 0-1.5 s"},
+    {SignalKind::kMultiTarget, "m", "3-6 targets, drifting home, moves 0.4-1.5 s"},
+    {SignalKind::kTremor, "m", "slow moves + 4-12 Hz tremor 0.5-5 mm, drifting frequency"},
+    {SignalKind::kPursuit, "m", "4-8 sines 0.1-1.5 Hz, 3-12 cm RMS + tracking error"},
+    {SignalKind::kContactForce, "N", "press/hold/release on a 200-2000 N/m wall, 0.5-20 N"},
+    {SignalKind::kMixture, "m", "motion kinds switching every 3-8 s, continuous"},
+    {SignalKind::kWander, "m", "held out: 10 sines 0.05-2 Hz, 2-10 cm RMS"},
 }};
 
 /// The kinds a tuner trains on (every kind but the held-out "wander").
@@ -50,16 +61,12 @@ inline const KindInfo& kind_info(SignalKind k) {
     if (i.kind == k) return i;
   throw std::invalid_argument("unknown signal kind");
 }
-inline const char* to_string(SignalKind k) { return kind_info(k).name; }
-inline std::string kind_names() {
-  std::string s;
-  for (const auto& i : kKinds) s += (s.empty() ? "" : ", ") + std::string(i.name);
-  return s;
-}
+inline const char* to_string(SignalKind k) { return detail::name_of(kSignalKindNames, k); }
+/// "reaching|multi-target|...": every accepted name.
+inline std::string kind_names() { return detail::names_list(kSignalKindNames); }
 inline SignalKind signal_kind_from_string(std::string_view s) {
-  for (const auto& i : kKinds)
-    if (s == i.name) return i.kind;
-  throw std::invalid_argument("unknown signal kind '" + std::string(s) + "' (known: " + kind_names() + ")");
+  if (const auto k = detail::value_named(kSignalKindNames, s)) return *k;
+  throw std::invalid_argument("unknown signal kind '" + std::string(s) + "' (" + kind_names() + ")");
 }
 
 inline std::vector<double> generate_kind(SignalKind kind, std::uint64_t seed, std::size_t n, double rate_hz);
