@@ -233,7 +233,7 @@ TEST(AuthenticatedLink, OnlyTheBoundPeersAuthenticMessagesArriveAndEveryOtherIsN
   EXPECT_NE(summary.find("bad_tag x 2"), std::string::npos) << summary;
   std::vector<double> applied;
   WireFollowerForce w;
-  while (q.try_pop(w)) applied.push_back(w.force[0]);
+  while (q.try_pop(w)) applied.push_back(w.msg.force[0]);
   EXPECT_EQ(applied, (std::vector<double>{1.5, 2.5, 4.5}));  // never 30 N
 }
 
