@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <bit>
+#include <map>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -12,6 +15,7 @@
 #include "phaselead/rt/periodic_loop.hpp"
 #include "config/app_common.hpp"
 #include "config/sim_scenario.hpp"
+#include "station/station_log_rows.hpp"
 #include "station/station_runtime.hpp"
 
 using namespace phaselead;
@@ -137,12 +141,40 @@ TEST(StationRuntime, TwoPortLoopBodyDoesNotAllocate) { run_loop_without_allocati
 
 // Fed exactly the simulator's deliveries (messages sent at tick k with the sim's delays arrive
 // at the first tick >= t_s + delay), the two runtimes reproduce BilateralSim bit for bit: the
-// one-port (force messages) and the two-port (weights messages) wiring. Returns the ticks whose
-// leader force, leader position, follower position and environment force are identical.
+// one-port (force messages) and the two-port (weights messages) wiring, with the fixed and the
+// reactive operator. Every column of the simulator's log (BilateralSample's field list) is
+// compared with the same-named column of the leader's or the follower's log row, as bit
+// patterns (a NaN delay before the first message equals a NaN). Returns the identical ticks and
+// the first difference.
 namespace {
 struct Equivalence {
-  std::int64_t same = 0, ticks = 0, weights_messages = 0;
+  std::int64_t same = 0, ticks = 0, weights_messages = 0, contact_ticks = 0, reaction_ticks = 0;
+  std::size_t columns = 0;
+  std::string first_difference;
 };
+
+template <class Row>
+void add_columns(std::map<std::string, double>& to, const Row& row) {
+  for_each_field(row, [&](const LogField& f, const auto& value) { to[f.name] = static_cast<double>(value); });
+}
+
+// The names of the simulator's columns that differ between the sample and the two rows.
+std::string differing_columns(const BilateralSample& s, const LeaderLogRow& lr, const FollowerLogRow& fr,
+                              std::size_t& compared) {
+  std::map<std::string, double> rows;
+  add_columns(rows, fr);
+  add_columns(rows, lr);  // t: the leader's (the same tick time on both sides)
+  std::string diff;
+  compared = 0;
+  for_each_field(s, [&](const LogField& f, const auto& value) {
+    const auto it = rows.find(f.name);
+    if (it == rows.end()) { diff += std::string(" ") + f.name + "(missing)"; return; }
+    ++compared;
+    if (std::bit_cast<std::uint64_t>(static_cast<double>(value)) != std::bit_cast<std::uint64_t>(it->second))
+      diff += std::string(" ") + f.name;
+  });
+  return diff;
+}
 Equivalence runtimes_beside_simulator(const char* file, const char* extra = nullptr) {
   const sim::Scenario sc = scenario(file, extra);
   const BilateralSimConfig& cfg = sc.bilateral;
@@ -184,7 +216,11 @@ Equivalence runtimes_beside_simulator(const char* file, const char* extra = null
     follower.tick(n);
     const auto& lr = leader.log()[static_cast<std::size_t>(n)];
     const auto& fr = follower.log()[static_cast<std::size_t>(n)];
-    if (lr.f_applied == s.f_applied && lr.xl == s.xl && fr.xf == s.xf && fr.f_env == s.f_env) ++e.same;
+    const std::string diff = differing_columns(s, lr, fr, e.columns);
+    if (diff.empty()) ++e.same;
+    else if (e.first_difference.empty()) e.first_difference = "tick " + std::to_string(n) + ":" + diff;
+    if (s.f_env > 0) ++e.contact_ticks;
+    if (const auto* r = leader.side().human().reaction(); r && r->cocontraction() > 0) ++e.reaction_ticks;
     // What the runtimes sent this tick, as the comm thread would publish it.
     const auto& ls = leader.station().last().state;
     phaselead_lcm::lcmt_leader_state lm;
@@ -229,25 +265,38 @@ Equivalence runtimes_beside_simulator(const char* file, const char* extra = null
   }
   return e;
 }
+void expect_equivalent(const Equivalence& e, bool two_port) {
+  EXPECT_GT(e.ticks, 1000);
+  EXPECT_EQ(e.columns, 21u) << "every column of the simulator's log is compared";
+  if (two_port) EXPECT_GT(e.weights_messages, e.ticks / 2) << "the two-port follower sends weights";
+  else EXPECT_EQ(e.weights_messages, 0);
+  EXPECT_GT(e.contact_ticks, 100) << "the run reaches the wall";
+  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim; first difference at " << e.first_difference;
+}
 }  // namespace
 
 TEST(StationRuntime, ReproducesTheSimulatorOnePort) {
-  const Equivalence e = runtimes_beside_simulator("fig19_triangular_one_port.toml");
-  EXPECT_GT(e.ticks, 1000);
-  EXPECT_EQ(e.weights_messages, 0);
-  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
+  expect_equivalent(runtimes_beside_simulator("fig19_triangular_one_port.toml"), false);
 }
 
 TEST(StationRuntime, ReproducesTheSimulatorAdaptiveOnePort) {
-  const Equivalence e = runtimes_beside_simulator("fig19_triangular_one_port.toml", "compensator.predictor=adaptive");
-  EXPECT_GT(e.ticks, 1000);
-  EXPECT_EQ(e.weights_messages, 0);
-  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
+  expect_equivalent(runtimes_beside_simulator("fig19_triangular_one_port.toml", "compensator.predictor=adaptive"), false);
 }
 
 TEST(StationRuntime, ReproducesTheSimulatorTwoPort) {
-  const Equivalence e = runtimes_beside_simulator("fig19_triangular_two_port.toml");
-  EXPECT_GT(e.ticks, 1000);
-  EXPECT_GT(e.weights_messages, e.ticks / 2) << "the two-port follower sends weights";
-  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
+  expect_equivalent(runtimes_beside_simulator("fig19_triangular_two_port.toml"), true);
+}
+
+// The reactive operator feels the leader's feedback every tick (stiffens on felt contact): in the
+// process as in the simulator.
+TEST(StationRuntime, ReproducesTheSimulatorReactiveOnePort) {
+  const Equivalence e = runtimes_beside_simulator("fig19_reactive_one_port.toml");
+  expect_equivalent(e, false);
+  EXPECT_GT(e.reaction_ticks, 100) << "the operator's arm reacted to the felt contact";
+}
+
+TEST(StationRuntime, ReproducesTheSimulatorReactiveTwoPort) {
+  const Equivalence e = runtimes_beside_simulator("fig19_reactive_two_port.toml");
+  expect_equivalent(e, true);
+  EXPECT_GT(e.reaction_ticks, 100) << "the operator's arm reacted to the felt contact";
 }

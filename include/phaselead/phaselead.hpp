@@ -3,10 +3,10 @@
 //   core/          harmonic model and the R-BMFLC decomposer (§II-III)
 //   compensation/  one-port / two-port phase-lead compensators, baseline predictors, offline definition
 //   passivity/     TDPA and M-TDPC stabilizers (§V)
-//   devices/       device interface, simulated Quanser devices, operator, viscoelastic wall (§VI)
+//   devices/       device, operator and environment concepts; simulated Quanser devices, operator, wall (§VI)
 //   network/       delay models, station messages, clock offset / mapping, delay estimate
 //   rt/            1 kHz loop, real-time policy, lock-free hand-over, loop statistics
-//   stations/      one tick of each MELFC side
+//   stations/      one tick of each MELFC station, and each side (plant + station) composed once
 //   sim/           in-process bilateral simulator, metrics, test signals, tuning evaluators
 #include "phaselead/core/harmonic_grid.hpp"
 #include "phaselead/core/harmonic_basis.hpp"
@@ -26,6 +26,9 @@
 #include "phaselead/passivity/mtdpc.hpp"
 
 #include "phaselead/devices/device.hpp"
+#include "phaselead/devices/stepped_device.hpp"
+#include "phaselead/devices/operator_model.hpp"
+#include "phaselead/devices/environment_model.hpp"
 #include "phaselead/devices/simulated_device.hpp"
 #include "phaselead/devices/human_operator.hpp"
 #include "phaselead/devices/operator_reaction.hpp"
@@ -47,6 +50,8 @@
 #include "phaselead/stations/compensator_mode.hpp"
 #include "phaselead/stations/leader_station.hpp"
 #include "phaselead/stations/follower_station.hpp"
+#include "phaselead/stations/leader_side.hpp"
+#include "phaselead/stations/follower_side.hpp"
 
 #include "phaselead/sim/bilateral_metrics.hpp"
 #include "phaselead/sim/bilateral_sim.hpp"

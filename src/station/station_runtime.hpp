@@ -1,10 +1,11 @@
 #pragma once
-// The 1 kHz loop bodies of phaselead-leader and phaselead-follower: the simulated plant of one
-// side (device + operator, or device + wall) wired to the side's station (leader_station.hpp /
-// follower_station.hpp), fed from and feeding the comm thread's SPSC queues. Same blocks and the
-// same per-tick order as BilateralSim::step() (physics t-dt -> t, read, deliver, station tick,
-// write, send), split at the network, so a distributed run makes the simulator's computations
-// whenever every message is used at the same tick.
+// The 1 kHz loop bodies of phaselead-leader and phaselead-follower: one side of the bilateral
+// system (stations/leader_side.hpp, stations/follower_side.hpp: device + operator or wall +
+// station, the classes BilateralSim runs), fed from and feeding the comm thread's SPSC queues.
+// What is here is the transport: wire messages -> station messages (and back), the log rows and
+// the delay measurements; the per-tick wiring of the plant and the station is the side's, so a
+// distributed run makes the simulator's computations whenever every message is used at the same
+// tick.
 //
 // tick(n) is noexcept, allocation-free and lock-free: it only pops/pushes SPSC queues, calls
 // LcmComm::notify() (a non-blocking eventfd write) and writes a preallocated log row.
@@ -13,6 +14,8 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "phaselead/sim/bilateral_sim.hpp"
@@ -27,18 +30,27 @@ namespace phaselead::tools {
 inline constexpr std::size_t kInboxCapacity = 512;   ///< ~0.5 s of 1 kHz traffic
 inline constexpr std::size_t kOutboxCapacity = 256;
 
-template <int Dof = 1>
+/// `Side`: a LeaderSide over double with Dof axes (default: the simulated device and operator);
+/// the log records the plant's ground truth, so its device and operator provide it
+/// (true_position/true_velocity, intention()) as SimulatedDevice and HumanOperator do.
+template <int Dof = 1, class Side = SimulatedLeaderSide<double, Dof>>
 class LeaderRuntime {
  public:
   using V = Eigen::Matrix<double, Dof, 1>;
+  using Station = typename Side::Station;
+  static_assert(Side::kDof == Dof && std::is_same_v<typename Side::Scalar, double>, "LeaderRuntime: Side must be double, Dof axes");
   using ForceQueue = SpscQueue<WireFollowerForce, kInboxCapacity>;
   using WeightsQueue = SpscQueue<WireFollowerWeights, kInboxCapacity>;
   using StateQueue = SpscQueue<WireLeaderState, kOutboxCapacity>;
 
+  /// The simulated leader side of `c`, its operator pushing along `axis`.
   LeaderRuntime(const BilateralSimConfig& c, std::int64_t instance_id,
                 const V& axis = HumanOperator<double, Dof>::unit_x())
-      : c_((c.validate(), c)), axis_(axis.normalized()), device_(c.leader), op_(c.op, axis),
-        station_(c.leader_station), instance_(instance_id),
+      : LeaderRuntime((c.validate(), c), instance_id, make_leader_side<double, Dof>(c, axis), axis) {}
+  /// Any leader side; `axis`: the reaching axis the log projects onto.
+  LeaderRuntime(const BilateralSimConfig& c, std::int64_t instance_id, Side side,
+                const V& axis = HumanOperator<double, Dof>::unit_x())
+      : c_((c.validate(), c)), axis_(axis.normalized()), side_(std::move(side)), instance_(instance_id),
         in_force_(std::make_unique<ForceQueue>()), in_weights_(std::make_unique<WeightsQueue>()),
         out_(std::make_unique<StateQueue>()), weights_in_(std::make_unique<WireFollowerWeights>()) {
     steps_ = std::llround(c_.duration_s / c_.dt) + 1;
@@ -67,21 +79,14 @@ class LeaderRuntime {
   /// One 1 kHz tick at session tick index n (n ≥ first_tick, increasing).
   void tick(std::int64_t n, std::int64_t wake_latency_ns = 0) noexcept {
     const double t = static_cast<double>(n) * c_.dt;
-    op_.update(t);
-    if (started_) {
-      const auto& opr = op_;
-      device_.advance([&opr](const V& x, const V& v) { return opr.force(x, v); }, op_.mass());
-    }
-    started_ = true;
-    const auto& r = device_.read();
     // Deliver everything the comm thread accepted (released by the shim for ticks <= n).
-    if (two_port()) {
-      while (in_weights_->try_pop(*weights_in_)) deliver_weights(*weights_in_, t);
-    } else {
-      while (in_force_->try_pop(force_in_)) deliver_force(force_in_, t);
-    }
-    const auto& k = station_.tick(r, t);
-    device_.write(k.command);
+    const auto& k = side_.tick(t, [&](Station& station) noexcept {
+      if (two_port()) {
+        while (in_weights_->try_pop(*weights_in_)) deliver_weights(*weights_in_, t, station);
+      } else {
+        while (in_force_->try_pop(force_in_)) deliver_force(force_in_, t, station);
+      }
+    });
     // Send the leader state, stamped with the shared-clock time and session tick of this tick.
     state_out_.msg = k.state;
     stamp_for_sending(state_out_, epoch_, n, seq_, instance_);
@@ -93,11 +98,12 @@ class LeaderRuntime {
       LeaderLogRow& row = log_[static_cast<std::size_t>(idx)];
       row.tick = n;
       row.t = t;
-      row.intention = op_.intention().position;
-      row.xl = axis_.dot(device_.true_position());
-      row.vl = axis_.dot(device_.true_velocity());
-      row.vl_meas = axis_.dot(r.velocity);
-      row.f_operator = axis_.dot(op_.force(device_.true_position(), device_.true_velocity()));
+      row.intention = side_.human().intention().position;
+      const auto& device = side_.device();
+      row.xl = axis_.dot(device.true_position());
+      row.vl = axis_.dot(device.true_velocity());
+      row.vl_meas = axis_.dot(side_.reading().velocity);
+      row.f_operator = axis_.dot(side_.human().force(device.true_position(), device.true_velocity()));
       row.f_received = axis_.dot(k.received);
       row.f_compensated = axis_.dot(k.compensated);
       row.f_applied = axis_.dot(k.feedback);
@@ -107,7 +113,7 @@ class LeaderRuntime {
       row.delay_f2l = k.delay_s;
       row.delay_f2l_meas = last_measured_delay_s_;
       row.delay_f2l_meas_filtered = delay_est_.estimate();
-      row.delay_f2l_est = station_.one_port() ? station_.one_port()->delay_estimator().estimate()
+      row.delay_f2l_est = station().one_port() ? station().one_port()->delay_estimator().estimate()
                                               : std::numeric_limits<double>::quiet_NaN();
       row.stale_gain = k.stale_gain;
       row.compensator_on = k.compensator_on;
@@ -122,8 +128,9 @@ class LeaderRuntime {
   std::int64_t steps() const noexcept { return steps_; }  ///< ticks 0 .. steps-1
   std::int64_t first_tick() const noexcept { return n0_; }
   bool non_finite() const noexcept { return non_finite_; }
-  const LeaderStation<double, Dof>& station() const noexcept { return station_; }
-  const SimulatedDevice<double, Dof>& device() const noexcept { return device_; }
+  const Side& side() const noexcept { return side_; }
+  const Station& station() const noexcept { return side_.station(); }
+  const typename Side::Device& device() const noexcept { return side_.device(); }
   const std::vector<LeaderLogRow>& log() const noexcept { return log_; }
   std::int64_t logged() const noexcept { return logged_; }
   std::uint64_t send_overflows() const noexcept { return send_overflows_; }
@@ -136,7 +143,7 @@ class LeaderRuntime {
   template <class K>
   static double row_check(const K& k) noexcept { return k.feedback.sum() + k.command.sum(); }
 
-  void deliver_force(WireFollowerForce& w, double t) noexcept {
+  void deliver_force(WireFollowerForce& w, double t, Station& station) noexcept {
     measure_delay(w);
     const double receive_t = static_cast<double>(w.receive_utime - epoch_) * 1e-6;
     const FollowerForce& m = to_session_time(w, epoch_);
@@ -144,11 +151,11 @@ class LeaderRuntime {
     // source time: here the arrival is the comm thread's receive time on the session clock (µs),
     // not the tick that delivers the sample (the 1 ms grid, late by up to a tick under load).
     const bool filtered = c_.leader_station.compensator.delay == DelayEstimate::kFiltered;
-    station_.on_follower_force(m, filtered ? receive_t : t);
+    station.on_follower_force(m, filtered ? receive_t : t);
   }
-  void deliver_weights(WireFollowerWeights& w, double t) noexcept {
+  void deliver_weights(WireFollowerWeights& w, double t, Station& station) noexcept {
     measure_delay(w);
-    station_.on_follower_weights(to_session_time(w, epoch_), t);
+    station.on_follower_weights(to_session_time(w, epoch_), t);
   }
 
   // Per-message delay on the session clock (receive time − source time), filtered.
@@ -162,9 +169,7 @@ class LeaderRuntime {
 
   BilateralSimConfig c_;
   V axis_;
-  SimulatedDevice<double, Dof> device_;
-  HumanOperator<double, Dof> op_;
-  LeaderStation<double, Dof> station_;
+  Side side_;
   std::int64_t n0_ = 0, instance_, steps_ = 0, epoch_ = 0, seq_ = 0, logged_ = 0;
   std::unique_ptr<ForceQueue> in_force_;
   std::unique_ptr<WeightsQueue> in_weights_;
@@ -175,21 +180,30 @@ class LeaderRuntime {
   LcmComm* comm_ = nullptr;
   std::vector<LeaderLogRow> log_;
   std::uint64_t send_overflows_ = 0;
-  bool started_ = false, non_finite_ = false;
+  bool non_finite_ = false;
 };
 
-template <int Dof = 1>
+/// `Side`: a FollowerSide over double with Dof axes (default: the simulated device and wall);
+/// the log records the plant's ground truth (true_position/true_velocity, the environment's
+/// magnitude()) as SimulatedDevice and ViscoelasticWall provide it.
+template <int Dof = 1, class Side = SimulatedFollowerSide<double, Dof>>
 class FollowerRuntime {
  public:
   using V = Eigen::Matrix<double, Dof, 1>;
+  using Station = typename Side::Station;
+  static_assert(Side::kDof == Dof && std::is_same_v<typename Side::Scalar, double>, "FollowerRuntime: Side must be double, Dof axes");
   using StateQueue = SpscQueue<WireLeaderState, kInboxCapacity>;
   using ForceQueue = SpscQueue<WireFollowerForce, kOutboxCapacity>;
   using WeightsQueue = SpscQueue<WireFollowerWeights, kOutboxCapacity>;
 
+  /// The simulated follower side of `c`, its wall along `axis`.
   FollowerRuntime(const BilateralSimConfig& c, std::int64_t instance_id,
                   const V& axis = HumanOperator<double, Dof>::unit_x())
-      : c_((c.validate(), c)), axis_(axis.normalized()), device_(c.follower), wall_(c.wall, axis),
-        station_(c.follower_station), instance_(instance_id),
+      : FollowerRuntime((c.validate(), c), instance_id, make_follower_side<double, Dof>(c, axis), axis) {}
+  /// Any follower side; `axis`: the reaching axis the log projects onto.
+  FollowerRuntime(const BilateralSimConfig& c, std::int64_t instance_id, Side side,
+                  const V& axis = HumanOperator<double, Dof>::unit_x())
+      : c_((c.validate(), c)), axis_(axis.normalized()), side_(std::move(side)), instance_(instance_id),
         in_(std::make_unique<StateQueue>()), out_force_(std::make_unique<ForceQueue>()),
         out_weights_(std::make_unique<WeightsQueue>()), weights_out_(std::make_unique<WireFollowerWeights>()) {
     steps_ = std::llround(c_.duration_s / c_.dt) + 1;
@@ -214,21 +228,15 @@ class FollowerRuntime {
 
   void tick(std::int64_t n, std::int64_t wake_latency_ns = 0) noexcept {
     const double t = static_cast<double>(n) * c_.dt;
-    if (started_) {
-      const auto& w = wall_;
-      device_.advance([&w](const V& x, const V& v) { return w.force(x, v); });
-    }
-    started_ = true;
-    const auto& r = device_.read();
-    while (in_->try_pop(state_in_)) {
-      measure_delay(state_in_);
-      station_.on_leader_state(to_session_time(state_in_, epoch_), t);
-    }
-    const auto& k = station_.tick(r, t);
-    device_.write(k.command);
+    const auto& k = side_.tick(t, [&](Station& station) noexcept {
+      while (in_->try_pop(state_in_)) {
+        measure_delay(state_in_);
+        station.on_leader_state(to_session_time(state_in_, epoch_), t);
+      }
+    });
     // Send this tick's message, stamped with the shared-clock time and session tick.
     if (k.sends_weights) {
-      weights_out_->msg = station_.weights_msg();
+      weights_out_->msg = station().weights_msg();
       stamp_for_sending(*weights_out_, epoch_, n, seq_, instance_);
       if (!out_weights_->try_push(*weights_out_)) ++send_overflows_;
     } else {
@@ -243,9 +251,10 @@ class FollowerRuntime {
       FollowerLogRow& row = log_[static_cast<std::size_t>(idx)];
       row.tick = n;
       row.t = t;
-      row.xf = axis_.dot(device_.true_position());
-      row.vf = axis_.dot(device_.true_velocity());
-      row.f_env = wall_.magnitude(device_.true_position(), device_.true_velocity());
+      const auto& device = side_.device();
+      row.xf = axis_.dot(device.true_position());
+      row.vf = axis_.dot(device.true_velocity());
+      row.f_env = side_.environment().magnitude(device.true_position(), device.true_velocity());
       row.f_env_meas = axis_.dot(k.env_force);
       row.target = axis_.dot(k.target_position);
       row.delay_l2f = k.delay_s;
@@ -261,8 +270,9 @@ class FollowerRuntime {
   std::int64_t steps() const noexcept { return steps_; }
   std::int64_t first_tick() const noexcept { return n0_; }
   bool non_finite() const noexcept { return non_finite_; }
-  const FollowerStation<double, Dof>& station() const noexcept { return station_; }
-  const SimulatedDevice<double, Dof>& device() const noexcept { return device_; }
+  const Side& side() const noexcept { return side_; }
+  const Station& station() const noexcept { return side_.station(); }
+  const typename Side::Device& device() const noexcept { return side_.device(); }
   const std::vector<FollowerLogRow>& log() const noexcept { return log_; }
   std::int64_t logged() const noexcept { return logged_; }
   std::uint64_t send_overflows() const noexcept { return send_overflows_; }
@@ -282,9 +292,7 @@ class FollowerRuntime {
 
   BilateralSimConfig c_;
   V axis_;
-  SimulatedDevice<double, Dof> device_;
-  ViscoelasticWall<double, Dof> wall_;
-  FollowerStation<double, Dof> station_;
+  Side side_;
   std::int64_t n0_ = 0, instance_, steps_ = 0, epoch_ = 0, seq_ = 0, logged_ = 0;
   std::unique_ptr<StateQueue> in_;
   std::unique_ptr<ForceQueue> out_force_;
@@ -295,7 +303,7 @@ class FollowerRuntime {
   LcmComm* comm_ = nullptr;
   std::vector<FollowerLogRow> log_;
   std::uint64_t send_overflows_ = 0;
-  bool started_ = false, non_finite_ = false;
+  bool non_finite_ = false;
 };
 
 }  // namespace phaselead::tools

@@ -31,12 +31,15 @@ struct DeviceCounters {
   std::uint64_t rejected_writes = 0;   ///< non-finite commands replaced by zero
 };
 
+/// A device driver: `V` its force/position vector (a fixed-size Eigen column), read() a noexcept
+/// sample as a DeviceReading of V's scalar and size, write() a noexcept force command, counters()
+/// the rejected/saturated writes. A type missing any of these, or with other types, is rejected.
 template <class D>
-concept HapticDevice = requires(D d, const typename D::V& f) {
-  typename D::V;
-  { d.read() } noexcept;
+concept HapticDevice = requires(D d, const D& cd, const typename D::V& f) {
+  requires D::V::ColsAtCompileTime == 1 && D::V::RowsAtCompileTime >= 1;
+  { d.read() } noexcept -> std::convertible_to<const DeviceReading<typename D::V::Scalar, D::V::RowsAtCompileTime>&>;
   { d.write(f) } noexcept;
-  { d.counters() } -> std::convertible_to<DeviceCounters>;
+  { cd.counters() } noexcept -> std::convertible_to<DeviceCounters>;
 };
 
 }  // namespace phaselead

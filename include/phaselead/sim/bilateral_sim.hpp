@@ -1,14 +1,18 @@
 #pragma once
 // Deterministic single-process simulation of the MELFC bilateral teleoperator (paper Fig. 15):
-// operator -> leader device (Quanser rehab robot) -> LeaderStation -> network (DelayModel +
-// DelayLine per direction) -> FollowerStation -> follower device (HD^2) -> viscoelastic wall, and
-// back. The stations are the same classes the 1 kHz LCM processes run.
+// the leader side (operator -> leader device (Quanser rehab robot) -> LeaderStation,
+// stations/leader_side.hpp) and the follower side (FollowerStation -> follower device (HD^2) ->
+// viscoelastic wall, stations/follower_side.hpp), joined by a network (DelayModel + DelayLine per
+// direction). The sides are the same classes the 1 kHz LCM processes run.
 //
 // Tick n at t = n dt:
-//   1. physics t-dt -> t with last tick's commands (operator arm on the leader, wall on the
-//      follower, both evaluated at every physics substep);
-//   2. both devices are read; messages that arrived by t are delivered (arrival order);
-//   3. both stations tick, commands are written, outgoing messages are sent at t.
+//   1. each side: physics t-dt -> t with last tick's commands (operator arm on the leader, wall
+//      on the follower, both evaluated at every physics substep), device read, the messages
+//      that arrived by t delivered (arrival order), station tick, command written;
+//   2. the outgoing messages of both sides are sent at t.
+// The sides meet only through the channels and every send comes after both ticks, so their
+// order within a tick is immaterial; the follower goes first so that the oracle reference can
+// hand the leader the force read at this tick.
 // So a message delayed by d is used at the first tick >= t_s + d. Everything is seeded; the same
 // config gives bit-identical results. Allocation-free after construction.
 #include <algorithm>
@@ -20,12 +24,12 @@
 
 #include "phaselead/network/delay_models.hpp"
 #include "phaselead/network/source_time_error.hpp"
-#include "phaselead/stations/follower_station.hpp"
 #include "phaselead/devices/human_operator.hpp"
-#include "phaselead/stations/leader_station.hpp"
-#include "phaselead/sim/bilateral_metrics.hpp"
 #include "phaselead/devices/simulated_device.hpp"
 #include "phaselead/devices/viscoelastic_wall.hpp"
+#include "phaselead/sim/bilateral_metrics.hpp"
+#include "phaselead/stations/follower_side.hpp"
+#include "phaselead/stations/leader_side.hpp"
 
 namespace phaselead {
 
@@ -76,20 +80,37 @@ struct BilateralSimConfig {
   }
 };
 
+/// The simulated sides: SimulatedDevice + HumanOperator, SimulatedDevice + ViscoelasticWall.
+template <class Scalar, int Dof, int L = Eigen::Dynamic>
+using SimulatedLeaderSide = LeaderSide<SimulatedDevice<Scalar, Dof>, HumanOperator<Scalar, Dof>, L>;
+template <class Scalar, int Dof, int L = Eigen::Dynamic>
+using SimulatedFollowerSide = FollowerSide<SimulatedDevice<Scalar, Dof>, ViscoelasticWall<Scalar, Dof>, L>;
+
+/// The simulated leader side of a system config, its operator pushing along `axis`.
+template <class Scalar, int Dof, int L = Eigen::Dynamic>
+SimulatedLeaderSide<Scalar, Dof, L> make_leader_side(const BilateralSimConfig& c,
+                                                     const Eigen::Matrix<Scalar, Dof, 1>& axis) {
+  return {SimulatedDevice<Scalar, Dof>(c.leader), HumanOperator<Scalar, Dof>(c.op, axis, c.dt), c.leader_station};
+}
+/// The simulated follower side of a system config, its wall along `axis`.
+template <class Scalar, int Dof, int L = Eigen::Dynamic>
+SimulatedFollowerSide<Scalar, Dof, L> make_follower_side(const BilateralSimConfig& c,
+                                                         const Eigen::Matrix<Scalar, Dof, 1>& axis) {
+  return {SimulatedDevice<Scalar, Dof>(c.follower), ViscoelasticWall<Scalar, Dof>(c.wall, axis), c.follower_station};
+}
+
 template <class Scalar = double, int Dof = 1, int L = Eigen::Dynamic>
 class BilateralSim {
  public:
   using V = Eigen::Matrix<Scalar, Dof, 1>;
+  using Leader = SimulatedLeaderSide<Scalar, Dof, L>;
+  using Follower = SimulatedFollowerSide<Scalar, Dof, L>;
 
   explicit BilateralSim(const BilateralSimConfig& c, const V& axis = HumanOperator<Scalar, Dof>::unit_x())
       : c_((c.validate(), c)),
         axis_(axis.normalized()),
-        leader_(c.leader),
-        follower_(c.follower),
-        op_(c.op, axis, c.dt),
-        wall_(c.wall, axis),
-        ls_(c.leader_station),
-        fs_(c.follower_station),
+        leader_(make_leader_side<Scalar, Dof, L>(c, axis)),
+        follower_(make_follower_side<Scalar, Dof, L>(c, axis)),
         l2f_(c.leader_to_follower, c.channel_capacity),
         f2l_force_(c.follower_to_leader, (c.leader_station.mode == CompensatorMode::two_port) ? 1 : c.channel_capacity),
         f2l_weights_(c.follower_to_leader, (c.leader_station.mode == CompensatorMode::two_port) ? c.channel_capacity : 1) {
@@ -102,47 +123,38 @@ class BilateralSim {
   /// Advances one tick; returns the logged sample.
   const BilateralSample& step() noexcept {
     const double t = static_cast<double>(n_) * c_.dt;
-    op_.update(t);
-    if (n_ > 0) {
-      const auto& opr = op_;
-      leader_.advance([&opr](const V& x, const V& v) { return opr.force(x, v); }, op_.mass());
-      const auto& w = wall_;
-      follower_.advance([&w](const V& x, const V& v) { return w.force(x, v); });
-    }
-    const auto& rl = leader_.read();
-    const auto& rf = follower_.read();
     const double now = t + 1e-9;  // arrival <= t up to rounding
     // The follower runs on its own session clock: t minus its clock-offset error (0 by default).
     const double tf = c_.follower_clock_error.active() ? t - clock_error_.at(t) : t;
-    l2f_.deliver(now, [&](const LeaderState& m, double) { fs_.on_leader_state(m, tf); });
-    if (c_.oracle_force && t + 1e-9 >= c_.leader_station.switch_on_s) {
-      f2l_force_.deliver(now, [](const FollowerForce&, double) {});  // delayed samples: discarded
-      ls_.on_follower_force(current_force_msg(rf, t), t);
-    } else if (two_port()) {
-      f2l_weights_.deliver(now, [&](const FollowerWeights& m, double) { ls_.on_follower_weights(m, t); });
-    } else {
-      f2l_force_.deliver(now, [&](const FollowerForce& m, double) { ls_.on_follower_force(m, t); });
-    }
-
-    const auto& lk = ls_.tick(rl, t);
-    leader_.write(lk.command);
-    op_.feel(lk.feedback);  // what the hand feels (reactive operator model only)
-    const auto& fk = fs_.tick(rf, tf);
-    follower_.write(fk.command);
+    const auto& fk = follower_.tick(tf, [&](typename Follower::Station& fs) noexcept {
+      l2f_.deliver(now, [&](const LeaderState& m, double) { fs.on_leader_state(m, tf); });
+    });
+    const auto& lk = leader_.tick(t, [&](typename Leader::Station& ls) noexcept {
+      if (c_.oracle_force && t + 1e-9 >= c_.leader_station.switch_on_s) {
+        f2l_force_.deliver(now, [](const FollowerForce&, double) {});  // delayed samples: discarded
+        ls.on_follower_force(current_force_msg(follower_.reading(), t), t);
+      } else if (two_port()) {
+        f2l_weights_.deliver(now, [&](const FollowerWeights& m, double) { ls.on_follower_weights(m, t); });
+      } else {
+        f2l_force_.deliver(now, [&](const FollowerForce& m, double) { ls.on_follower_force(m, t); });
+      }
+    });
     l2f_.send(lk.state, t);
-    if (fk.sends_weights) f2l_weights_.send(fs_.weights_msg(), t);
+    if (fk.sends_weights) f2l_weights_.send(follower_.station().weights_msg(), t);
     else f2l_force_.send(fk.force_msg, t);
 
+    const auto& ld = leader_.device();
+    const auto& fd = follower_.device();
     BilateralSample& s = sample_;
     s.t = t;
-    s.intention = op_.intention().position;
-    s.xl = axis_.dot(leader_.true_position());
-    s.vl = axis_.dot(leader_.true_velocity());
-    s.vl_meas = axis_.dot(rl.velocity);
-    s.xf = axis_.dot(follower_.true_position());
-    s.vf = axis_.dot(follower_.true_velocity());
-    s.f_operator = axis_.dot(op_.force(leader_.true_position(), leader_.true_velocity()));
-    s.f_env = wall_.magnitude(follower_.true_position(), follower_.true_velocity());
+    s.intention = leader_.human().intention().position;
+    s.xl = axis_.dot(ld.true_position());
+    s.vl = axis_.dot(ld.true_velocity());
+    s.vl_meas = axis_.dot(leader_.reading().velocity);
+    s.xf = axis_.dot(fd.true_position());
+    s.vf = axis_.dot(fd.true_velocity());
+    s.f_operator = axis_.dot(leader_.human().force(ld.true_position(), ld.true_velocity()));
+    s.f_env = follower_.environment().magnitude(fd.true_position(), fd.true_velocity());
     s.f_received = axis_.dot(lk.received);
     s.f_compensated = axis_.dot(lk.compensated);
     s.f_applied = axis_.dot(lk.feedback);
@@ -160,10 +172,12 @@ class BilateralSim {
   }
 
   [[nodiscard]] const BilateralSample& sample() const noexcept { return sample_; }
-  [[nodiscard]] const LeaderStation<Scalar, Dof, L>& leader_station() const noexcept { return ls_; }
-  [[nodiscard]] const FollowerStation<Scalar, Dof, L>& follower_station() const noexcept { return fs_; }
-  [[nodiscard]] const SimulatedDevice<Scalar, Dof>& leader_device() const noexcept { return leader_; }
-  [[nodiscard]] const SimulatedDevice<Scalar, Dof>& follower_device() const noexcept { return follower_; }
+  [[nodiscard]] const Leader& leader() const noexcept { return leader_; }
+  [[nodiscard]] const Follower& follower() const noexcept { return follower_; }
+  [[nodiscard]] const LeaderStation<Scalar, Dof, L>& leader_station() const noexcept { return leader_.station(); }
+  [[nodiscard]] const FollowerStation<Scalar, Dof, L>& follower_station() const noexcept { return follower_.station(); }
+  [[nodiscard]] const SimulatedDevice<Scalar, Dof>& leader_device() const noexcept { return leader_.device(); }
+  [[nodiscard]] const SimulatedDevice<Scalar, Dof>& follower_device() const noexcept { return follower_.device(); }
   [[nodiscard]] const SimulatedChannel<LeaderState>& leader_to_follower() const noexcept { return l2f_; }
   [[nodiscard]] const DelayModel& follower_to_leader_model() const noexcept {
     return two_port() ? f2l_weights_.model() : f2l_force_.model();
@@ -189,11 +203,8 @@ class BilateralSim {
 
   BilateralSimConfig c_;
   V axis_;
-  SimulatedDevice<Scalar, Dof> leader_, follower_;
-  HumanOperator<Scalar, Dof> op_;
-  ViscoelasticWall<Scalar, Dof> wall_;
-  LeaderStation<Scalar, Dof, L> ls_;
-  FollowerStation<Scalar, Dof, L> fs_;
+  Leader leader_;
+  Follower follower_;
   SimulatedChannel<LeaderState> l2f_;
   SimulatedChannel<FollowerForce> f2l_force_;
   SimulatedChannel<FollowerWeights> f2l_weights_;

@@ -8,6 +8,7 @@
 //      outgoing message: FollowerForce (modes none / one-port) or, two-port, FollowerWeights --
 //      the R-BMFLC decomposer run here on the undelayed environment force;
 //   3. write tick().command to the device.
+// FollowerSide (follower_side.hpp) wires it to a device and an environment; that is the only wiring.
 // Stale leader state (older than expected_delay + stale_timeout): hold the position the follower
 // had when the input went stale (v_ref = 0) until fresh states return.
 // Allocation-free after construction; on_leader_state() and tick() are noexcept.
@@ -139,13 +140,6 @@ class FollowerStation {
       k.force_msg.position[i] = static_cast<double>(r.position[i]);
     }
     ++n_;
-    return k;
-  }
-
-  template <class Device>
-  const Tick& step(Device& dev, double now) noexcept {
-    const Tick& k = tick(dev.read(), now);
-    dev.write(k.command);
     return k;
   }
 

@@ -10,7 +10,8 @@
 //      one-port compensator output (predictor rbmflc: the paper's R-BMFLC; adaptive: the
 //      self-adapting bank, adaptive_compensator.hpp), or the two-port regenerator output --, applies the stale-input
 //      ramp, then M-TDPC, and returns the device command;
-//   3. write tick().command to the device (step() does 1-3's read/tick/write for a device).
+//   3. write tick().command to the device.
+// LeaderSide (leader_side.hpp) wires it to a device and an operator; that is the only wiring.
 // Sign convention: passivity_common.hpp (feedback f > 0 pushes back; command = -f_out).
 // Stale input: if the newest follower sample is older than expected_delay + stale_timeout, the
 // reflected force ramps to zero over ramp_s (and back when fresh samples return); M-TDPC damping
@@ -186,14 +187,6 @@ class LeaderStation {
     k.feedback = pc_.step(k.reflected, r.velocity, p_.stabilizer);
     k.pc = pc_.last();
     k.command = -k.feedback;
-    return k;
-  }
-
-  /// read -> tick -> write on a device.
-  template <class Device>
-  const Tick& step(Device& dev, double now) noexcept {
-    const Tick& k = tick(dev.read(), now);
-    dev.write(k.command);
     return k;
   }
 
