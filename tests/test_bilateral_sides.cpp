@@ -19,10 +19,10 @@ namespace {
 // ---- concepts: the shipped models satisfy them ------------------------------------------------
 static_assert(SteppedHapticDevice<SimulatedDevice<double, 1>>);
 static_assert(SteppedHapticDevice<SimulatedDevice<float, 3>>);
-static_assert(OperatorModel<HumanOperator<double, 1>, V1>);
-static_assert(OperatorModel<HumanOperator<float, 3>, Eigen::Matrix<float, 3, 1>>);
+static_assert(HumanOperatorModel<HumanOperator<double, 1>, V1>);
+static_assert(HumanOperatorModel<HumanOperator<float, 3>, Eigen::Matrix<float, 3, 1>>);
 static_assert(EnvironmentModel<ViscoelasticWall<double, 1>, V1>);
-static_assert(!OperatorModel<ViscoelasticWall<double, 1>, V1>, "a wall is no operator (no update/mass/feel)");
+static_assert(!HumanOperatorModel<ViscoelasticWall<double, 1>, V1>, "a wall is no operator (no update/mass/feel)");
 static_assert(!EnvironmentModel<ViscoelasticWall<double, 3>, V1>, "wrong vector size");
 
 // ---- a complete device, then the same device with one thing missing or wrong -------------------
@@ -92,8 +92,8 @@ struct OperatorWithMutableForce {  // force() must be const: it runs at every ph
 struct ThrowingEnvironment {
   V1 force(const V1&, const V1&) const { return V1::Zero(); }
 };
-static_assert(!OperatorModel<OperatorWithoutFeel, V1>);
-static_assert(!OperatorModel<OperatorWithMutableForce, V1>);
+static_assert(!HumanOperatorModel<OperatorWithoutFeel, V1>);
+static_assert(!HumanOperatorModel<OperatorWithMutableForce, V1>);
 static_assert(!EnvironmentModel<ThrowingEnvironment, V1>);
 
 // The sides are constrained: a composition with a type that misses a member is not a type.

@@ -27,7 +27,7 @@
 
 #include "phaselead/devices/device.hpp"
 #include "phaselead/devices/stepped_device.hpp"
-#include "phaselead/devices/operator_model.hpp"
+#include "phaselead/devices/human_operator_model.hpp"
 #include "phaselead/devices/environment_model.hpp"
 #include "phaselead/devices/simulated_device.hpp"
 #include "phaselead/devices/human_operator.hpp"

@@ -19,13 +19,13 @@
 
 #include <Eigen/Core>
 
-#include "phaselead/devices/operator_model.hpp"
+#include "phaselead/devices/human_operator_model.hpp"
 #include "phaselead/devices/stepped_device.hpp"
 #include "phaselead/stations/leader_station.hpp"
 
 namespace phaselead {
 
-template <SteppedHapticDevice DeviceT, OperatorModel<typename DeviceT::V> OperatorT, int L = Eigen::Dynamic>
+template <SteppedHapticDevice DeviceT, HumanOperatorModel<typename DeviceT::V> OperatorT, int L = Eigen::Dynamic>
 class LeaderSide {
  public:
   using Device = DeviceT;

@@ -13,7 +13,7 @@
 namespace phaselead {
 
 template <class O, class V>
-concept OperatorModel = requires(O op, const O& cop, const V& x, const V& v, double t) {
+concept HumanOperatorModel = requires(O op, const O& cop, const V& x, const V& v, double t) {
   { op.update(t) } noexcept;
   { cop.force(x, v) } noexcept -> std::convertible_to<V>;
   { cop.mass() } noexcept -> std::convertible_to<typename V::Scalar>;
