@@ -88,8 +88,40 @@ static void BM_SteadyBatch(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(e.evaluate(p.alpha, p.lambda, p.delta, {{100, 1.0}}).mean_nc(0));
   st.SetItemsProcessed(st.iterations() * b.samples() * b.signals());
 }
+// The same evaluation through the one-signal-at-a-time definition (the loop before the lanes).
+static void BM_SteadyBatchReference(benchmark::State& st) {
+  const SignalBatch& b = batch();
+  const RbmflcParams p = params(st.range(0) * 1e-3);
+  SteadyOnePortBatch e(p.grid, b);
+  const Eigen::VectorXd k = steady_gain(p.grid, p.lambda, p.delta, b.dt);
+  for (auto _ : st) benchmark::DoNotOptimize(e.run_reference(p.alpha, k, {{100, 1.0}}).mean_nc(0));
+  st.SetItemsProcessed(st.iterations() * b.samples() * b.signals());
+}
+// The tuner's grid cells: one evaluation at f_max (Hz, second argument) 1, 3, 5 (N = 21, 61, 101),
+// lanes vs the one-signal reference; the steady gain is part of every evaluation.
+static void BM_SteadyCell(benchmark::State& st) {
+  const SignalBatch& b = batch();
+  RbmflcParams p = params(st.range(0) * 1e-3);
+  p.grid = {0.1, static_cast<double>(st.range(1)), 0.1};
+  SteadyOnePortBatch e(p.grid, b);
+  for (auto _ : st) benchmark::DoNotOptimize(e.evaluate(p.alpha, p.lambda, p.delta, {{100, 1.0}}).mean_nc(0));
+  st.SetItemsProcessed(st.iterations() * b.samples() * b.signals());
+}
+static void BM_SteadyCellReference(benchmark::State& st) {
+  const SignalBatch& b = batch();
+  RbmflcParams p = params(st.range(0) * 1e-3);
+  p.grid = {0.1, static_cast<double>(st.range(1)), 0.1};
+  SteadyOnePortBatch e(p.grid, b);
+  for (auto _ : st)
+    benchmark::DoNotOptimize(
+        e.run_reference(p.alpha, steady_gain(p.grid, p.lambda, p.delta, b.dt), {{100, 1.0}}).mean_nc(0));
+  st.SetItemsProcessed(st.iterations() * b.samples() * b.signals());
+}
 // Argument: memory time constant in ms (the literal transient grows with it).
 BENCHMARK(BM_LibraryOneByOne)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LibraryBatch)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SteadyOneByOne)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SteadyBatch)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SteadyBatchReference)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SteadyCell)->Args({500, 1})->Args({500, 3})->Args({500, 5})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SteadyCellReference)->Args({500, 1})->Args({500, 3})->Args({500, 5})->Unit(benchmark::kMillisecond);

@@ -173,3 +173,84 @@ TEST(Tuning, PredictorBatchEqualsOneByOne) {
     EXPECT_EQ(sums[static_cast<std::size_t>(j)].count, acc.count());
   }
 }
+
+TEST(Tuning, SteadyLanesEqualTheOneSignalReference) {
+  // run() (signals in blocks of lanes, steady_lanes.hpp) against run_reference() (one signal at a
+  // time, the readout by Eigen's dot): bit for bit where Eigen's packets hold two doubles and no
+  // multiply-add is contracted (the tools' default target), else to rounding. Signal counts cover
+  // every block width and a spare lane; grids cover N mod 4 = 1 and 3 and the smallest kernels.
+#if defined(__FMA__)
+  constexpr bool kExact = false;
+#else
+  constexpr bool kExact = Eigen::internal::packet_traits<double>::size == 2;
+#endif
+  const std::vector<Readout> ro{{0, 1.0}, {37, 1.0}, {120, 1.3}, {900, 0.7}, {2999, 1.0}};
+  for (const int m : {1, 2, 3, 5, 6, 7, 9, 17}) {
+    const SignalBatch b = reaching(m, 3.0, 40 + static_cast<std::uint64_t>(m));
+    for (const HarmonicGrid& g : {HarmonicGrid{0.1, 2.5, 0.1}, HarmonicGrid{0.1, 2.2, 0.1}, HarmonicGrid{0.5, 1.5, 0.5},
+                                  HarmonicGrid{0.5, 1.0, 0.5}}) {
+      SteadyOnePortBatch e(g, b);
+      const Eigen::VectorXd k = steady_gain(g, 0.98, 0.01, b.dt);
+      const BatchScore fast = e.run(0.999, k, ro), ref = e.run_reference(0.999, k, ro);
+      ASSERT_EQ(fast.sums.size(), ro.size());
+      for (std::size_t r = 0; r < ro.size(); ++r) {
+        ASSERT_EQ(fast.sums[r].size(), static_cast<std::size_t>(m));
+        for (int j = 0; j < m; ++j) {
+          const auto& f = fast.sums[r][static_cast<std::size_t>(j)];
+          const auto& x = ref.sums[r][static_cast<std::size_t>(j)];
+          EXPECT_EQ(f.count, x.count) << "signals " << m << " N " << g.kernel_size() << " readout " << r;
+          if (kExact) {
+            EXPECT_EQ(f.comp, x.comp) << "signals " << m << " N " << g.kernel_size() << " readout " << r << " signal " << j;
+            EXPECT_EQ(f.delayed, x.delayed);
+          } else {
+            EXPECT_NEAR(f.comp, x.comp, 1e-12 * x.comp);
+            EXPECT_NEAR(f.delayed, x.delayed, 1e-12 * x.delayed);
+          }
+        }
+      }
+      // A kernel that is not the steady gain (any K̃ is a valid input): still equal.
+      const Eigen::VectorXd k2 = Eigen::VectorXd::LinSpaced(g.kernel_size(), -0.02, 0.03);
+      const BatchScore f2 = e.run(0.99, k2, {{50, 1.1}}), r2 = e.run_reference(0.99, k2, {{50, 1.1}});
+      for (int j = 0; j < m; ++j) {
+        if (kExact) EXPECT_EQ(f2.sums[0][static_cast<std::size_t>(j)].comp, r2.sums[0][static_cast<std::size_t>(j)].comp);
+        else EXPECT_NEAR(f2.sums[0][static_cast<std::size_t>(j)].comp, r2.sums[0][static_cast<std::size_t>(j)].comp,
+                         1e-12 * r2.sums[0][static_cast<std::size_t>(j)].comp);
+      }
+    }
+  }
+}
+
+TEST(Tuning, SteadyLaneBlocksCoverEverySignalOnce) {
+  for (int m = 1; m <= 40; ++m) {
+    int covered = 0;
+    for (int left = m; left > 0;) {
+      const int lanes = steady_lane_block(left);
+      EXPECT_TRUE(lanes == 2 || lanes == 4 || lanes == 6 || lanes == 8) << lanes;
+      const int scored = std::min(lanes, left);
+      EXPECT_GE(lanes, scored);
+      EXPECT_LE(lanes - scored, 1) << "at most one spare lane";
+      covered += scored;
+      left -= scored;
+    }
+    EXPECT_EQ(covered, m);
+  }
+}
+
+TEST(Tuning, SteadyLanesAllocateNothing) {
+  // The hot loop over all samples: caller-owned scratch, lane-major signals and sums.
+  const HarmonicGrid g{0.1, 3.0, 0.1};
+  const int n = g.kernel_size(), l = g.harmonics(), t = 2000;
+  std::vector<double> rc(static_cast<std::size_t>(l)), rs(rc.size()), y(static_cast<std::size_t>(t * 6), 0.01),
+      kernel(static_cast<std::size_t>(n), 1.0), scratch(static_cast<std::size_t>(2 * n * 8));
+  for (int q = 0; q < l; ++q) {
+    rc[static_cast<std::size_t>(q)] = std::cos(0.001 * (q + 1));
+    rs[static_cast<std::size_t>(q)] = std::sin(0.001 * (q + 1));
+  }
+  const Eigen::VectorXd k = steady_gain(g, 0.98, 0.01, 1e-3);
+  const int delay = 100, first = 500;
+  SteadyLaneProblem p{l, t, rc.data(), rs.data(), k.data(), 0.999, 1, &delay, &first, kernel.data()};
+  std::vector<LaneSums> sums(6);
+  PHASELEAD_EXPECT_NO_ALLOC(steady_lanes_dispatch(6, p, y.data(), 6, sums.data(), scratch.data()));
+  EXPECT_EQ(sums[0].count, t - first);
+  EXPECT_GT(sums[5].comp, 0.0);
+}

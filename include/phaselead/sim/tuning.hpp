@@ -31,6 +31,7 @@
 #include <algorithm>
 
 #include "phaselead/core/rbmflc.hpp"
+#include "phaselead/sim/steady_lanes.hpp"
 
 namespace phaselead {
 
@@ -179,6 +180,22 @@ class SteadyOnePortBatch {
       rot_c_[k] = std::cos(ph);
       rot_s_[k] = std::sin(ph);
     }
+    // Signals in blocks of lanes, each block's samples lane-major (steady_lanes.hpp); spare lanes
+    // of the last block repeat its last signal and are not scored.
+    const int m = batch.signals(), t = batch.samples();
+    for (int j0 = 0; j0 < m;) {
+      LaneBlock blk;
+      blk.first_signal = j0;
+      blk.lanes = steady_lane_block(m - j0);
+      blk.scored = std::min(blk.lanes, m - j0);
+      blk.y.resize(static_cast<std::size_t>(t) * static_cast<std::size_t>(blk.lanes));
+      for (int s = 0; s < t; ++s)
+        for (int k = 0; k < blk.lanes; ++k)
+          blk.y[static_cast<std::size_t>(s) * static_cast<std::size_t>(blk.lanes) + static_cast<std::size_t>(k)] =
+              batch.y(s, j0 + std::min(k, blk.scored - 1));
+      j0 += blk.scored;
+      blocks_.push_back(std::move(blk));
+    }
   }
 
   [[nodiscard]] int kernel_size() const { return 2 * l_ + 1; }
@@ -191,8 +208,54 @@ class SteadyOnePortBatch {
     return run(alpha, k, readouts);
   }
 
-  /// Same with a given steady gain K̃ (e.g. shared between α values).
+  /// Same with a given steady gain K̃ (e.g. shared between α values): the signals in blocks of
+  /// lanes (steady_lanes.hpp), equal to run_reference (bit for bit with two-double packets and no
+  /// FMA contraction, the tools' default target; tests/test_tuning.cpp).
   [[nodiscard]] BatchScore run(double alpha, const Eigen::VectorXd& kgain, const std::vector<Readout>& readouts) const {
+    const SignalBatch& b = *batch_;
+    const int n = kernel_size(), nr = static_cast<int>(readouts.size());
+    if (kgain.size() != n) throw std::invalid_argument("steady gain: size must be the kernel size");
+    HarmonicBasis<double> basis(grid_);
+    Eigen::MatrixXd c(n, nr);  // readout kernels X(t_0 + τ), τ = ξ D Δt, readout-major
+    std::vector<int> delay(readouts.size()), first(readouts.size());
+    for (std::size_t r = 0; r < readouts.size(); ++r) {
+      if (readouts[r].delay < 0) throw std::invalid_argument("readout delay must be >= 0 samples");
+      Eigen::VectorXd x(n);
+      basis.evaluate(readouts[r].xi * readouts[r].delay * b.dt, x);
+      c.col(static_cast<Eigen::Index>(r)) = x;
+      delay[r] = readouts[r].delay;
+      first[r] = b.first_scored(readouts[r].delay);
+    }
+    SteadyLaneProblem p;
+    p.harmonics = l_;
+    p.samples = b.samples();
+    p.rot_c = rot_c_.data();
+    p.rot_s = rot_s_.data();
+    p.gain = kgain.data();
+    p.alpha = alpha;
+    p.readouts = nr;
+    p.delay = delay.data();
+    p.first = first.data();
+    p.kernel = c.data();
+    BatchScore out;
+    out.sums.assign(readouts.size(), std::vector<ErrorSums>(static_cast<std::size_t>(b.signals())));
+    std::vector<double> scratch(static_cast<std::size_t>(2 * n * 8));
+    std::vector<LaneSums> sums(static_cast<std::size_t>(nr * 8));
+    for (const LaneBlock& blk : blocks_) {
+      std::fill(sums.begin(), sums.end(), LaneSums{});
+      steady_lanes_dispatch(blk.lanes, p, blk.y.data(), blk.scored, sums.data(), scratch.data());
+      for (int r = 0; r < nr; ++r)
+        for (int k = 0; k < blk.scored; ++k) {
+          const LaneSums& a = sums[static_cast<std::size_t>(r * blk.lanes + k)];
+          out.sums[static_cast<std::size_t>(r)][static_cast<std::size_t>(blk.first_signal + k)] = {a.comp, a.delayed, a.count};
+        }
+    }
+    return out;
+  }
+
+  /// The definition run() is pinned against: one signal at a time, the readout by Eigen's dot.
+  [[nodiscard]] BatchScore run_reference(double alpha, const Eigen::VectorXd& kgain,
+                                         const std::vector<Readout>& readouts) const {
     const SignalBatch& b = *batch_;
     const int n = kernel_size(), l = l_, T = b.samples();
     // Readout kernels X(t_0 + τ) in the rotated frame, τ = ξ D Δt.
@@ -250,6 +313,11 @@ class SteadyOnePortBatch {
   const SignalBatch* batch_;
   int l_ = 0;
   std::vector<double> rot_c_, rot_s_;
+  struct LaneBlock {
+    int first_signal = 0, lanes = 1, scored = 1;
+    std::vector<double> y;  ///< samples × lanes, lane-major
+  };
+  std::vector<LaneBlock> blocks_;
 };
 
 /// The library decomposer as a batch: one GainSequence for every signal (Rbmflc with Dof =
