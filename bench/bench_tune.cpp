@@ -98,12 +98,18 @@ static void BM_SteadyBatchReference(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * b.samples() * b.signals());
 }
 // The tuner's grid cells: one evaluation at f_max (Hz, second argument) 1, 3, 5 (N = 21, 61, 101),
-// lanes vs the one-signal reference; the steady gain is part of every evaluation.
+// lanes (third argument: doubles per register, 2 SSE2, 4 AVX2, 8 AVX-512; 0 = the tuner's
+// choice) vs the one-signal reference; the steady gain is part of every evaluation.
 static void BM_SteadyCell(benchmark::State& st) {
   const SignalBatch& b = batch();
   RbmflcParams p = params(st.range(0) * 1e-3);
   p.grid = {0.1, static_cast<double>(st.range(1)), 0.1};
-  SteadyOnePortBatch e(p.grid, b);
+  const int width = static_cast<int>(st.range(2));
+  if (width != 0 && steady_lane_width(width) != width) {
+    st.SkipWithError("instruction set not on this CPU");
+    return;
+  }
+  SteadyOnePortBatch e(p.grid, b, width);
   for (auto _ : st) benchmark::DoNotOptimize(e.evaluate(p.alpha, p.lambda, p.delta, {{100, 1.0}}).mean_nc(0));
   st.SetItemsProcessed(st.iterations() * b.samples() * b.signals());
 }
@@ -123,5 +129,5 @@ BENCHMARK(BM_LibraryBatch)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SteadyOneByOne)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SteadyBatch)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SteadyBatchReference)->Arg(30)->Arg(500)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SteadyCell)->Args({500, 1})->Args({500, 3})->Args({500, 5})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SteadyCell)->ArgsProduct({{500}, {1, 3, 5}, {2, 4, 8}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SteadyCellReference)->Args({500, 1})->Args({500, 3})->Args({500, 5})->Unit(benchmark::kMillisecond);

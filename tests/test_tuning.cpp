@@ -188,11 +188,18 @@ TEST(Tuning, SteadyLanesEqualTheOneSignalReference) {
   for (const int m : {1, 2, 3, 5, 6, 7, 9, 17}) {
     const SignalBatch b = reaching(m, 3.0, 40 + static_cast<std::uint64_t>(m));
     for (const HarmonicGrid& g : {HarmonicGrid{0.1, 2.5, 0.1}, HarmonicGrid{0.1, 2.2, 0.1}, HarmonicGrid{0.5, 1.5, 0.5},
-                                  HarmonicGrid{0.5, 1.0, 0.5}}) {
-      SteadyOnePortBatch e(g, b);
+                                  HarmonicGrid{0.5, 1.0, 0.5}})
+    for (const int width : {2, 4, 8}) {
+      if (steady_lane_width(width) != width) continue;  // this CPU lacks the instruction set
+      SteadyOnePortBatch e(g, b, width);
       const Eigen::VectorXd k = steady_gain(g, 0.98, 0.01, b.dt);
       const BatchScore fast = e.run(0.999, k, ro), ref = e.run_reference(0.999, k, ro);
+      const BatchScore pairs = SteadyOnePortBatch(g, b, 2).run(0.999, k, ro);
       ASSERT_EQ(fast.sums.size(), ro.size());
+      for (std::size_t r = 0; r < ro.size(); ++r)
+        for (int j = 0; j < m; ++j)  // every width, every build: the same bits (no contraction)
+          EXPECT_EQ(fast.sums[r][static_cast<std::size_t>(j)].comp, pairs.sums[r][static_cast<std::size_t>(j)].comp)
+              << "width " << width << " signals " << m;
       for (std::size_t r = 0; r < ro.size(); ++r) {
         ASSERT_EQ(fast.sums[r].size(), static_cast<std::size_t>(m));
         for (int j = 0; j < m; ++j) {
@@ -200,7 +207,8 @@ TEST(Tuning, SteadyLanesEqualTheOneSignalReference) {
           const auto& x = ref.sums[r][static_cast<std::size_t>(j)];
           EXPECT_EQ(f.count, x.count) << "signals " << m << " N " << g.kernel_size() << " readout " << r;
           if (kExact) {
-            EXPECT_EQ(f.comp, x.comp) << "signals " << m << " N " << g.kernel_size() << " readout " << r << " signal " << j;
+            EXPECT_EQ(f.comp, x.comp) << "signals " << m << " N " << g.kernel_size() << " width " << width << " readout "
+                                      << r << " signal " << j;
             EXPECT_EQ(f.delayed, x.delayed);
           } else {
             EXPECT_NEAR(f.comp, x.comp, 1e-12 * x.comp);
@@ -221,14 +229,16 @@ TEST(Tuning, SteadyLanesEqualTheOneSignalReference) {
 }
 
 TEST(Tuning, SteadyLaneBlocksCoverEverySignalOnce) {
+  for (const int width : {2, 4, 8})
   for (int m = 1; m <= 40; ++m) {
     int covered = 0;
     for (int left = m; left > 0;) {
-      const int lanes = steady_lane_block(left);
+      const int lanes = steady_lane_block(left, width);
       EXPECT_TRUE(lanes == 2 || lanes == 4 || lanes == 6 || lanes == 8) << lanes;
+      EXPECT_EQ(lanes % width, 0) << "whole packs";
       const int scored = std::min(lanes, left);
       EXPECT_GE(lanes, scored);
-      EXPECT_LE(lanes - scored, 1) << "at most one spare lane";
+      EXPECT_LT(lanes - scored, width) << "fewer spare lanes than a pack";
       covered += scored;
       left -= scored;
     }
@@ -250,7 +260,13 @@ TEST(Tuning, SteadyLanesAllocateNothing) {
   const int delay = 100, first = 500;
   SteadyLaneProblem p{l, t, rc.data(), rs.data(), k.data(), 0.999, 1, &delay, &first, kernel.data()};
   std::vector<LaneSums> sums(6);
-  PHASELEAD_EXPECT_NO_ALLOC(steady_lanes_dispatch(6, p, y.data(), 6, sums.data(), scratch.data()));
+  PHASELEAD_EXPECT_NO_ALLOC(steady_lanes(2, 6, p, y.data(), 6, sums.data(), scratch.data()));
+  if (steady_lane_width() > 2) {
+    std::vector<double> y8(static_cast<std::size_t>(t * 8), 0.01);
+    std::vector<LaneSums> s8(8);
+    PHASELEAD_EXPECT_NO_ALLOC(steady_lanes(steady_lane_width(), 8, p, y8.data(), 6, s8.data(), scratch.data()));
+    EXPECT_EQ(s8[5].comp, sums[5].comp) << "same data, same bits at every width";
+  }
   EXPECT_EQ(sums[0].count, t - first);
   EXPECT_GT(sums[5].comp, 0.0);
 }

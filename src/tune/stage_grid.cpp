@@ -2,6 +2,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <memory>
@@ -81,6 +82,10 @@ GridResult stage_grid(TuneContext& c) {
       else
         jobs.push_back({f, ms});
     }
+  // Costliest cells first (cost ∝ kernel size N): the two workers then finish together instead
+  // of one waiting on the last f_max = 5 Hz cell. Every cell's seed is its own: same results.
+  std::stable_sort(jobs.begin(), jobs.end(),
+                   [&c](const Job& a, const Job& b) { return c.grid(a.f).kernel_size() > c.grid(b.f).kernel_size(); });
   const int total = static_cast<int>(c.fmax.size() * c.delays_ms.size());
   if (have) fmt::print("grid: resuming, {} of {} cells already in {}\n", have, total, csv.string());
   {

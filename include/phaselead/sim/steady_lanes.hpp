@@ -42,136 +42,214 @@ struct SteadyLaneProblem {
   const double* kernel = nullptr;  ///< readouts × N, readout-major
 };
 
-/// Two lanes in one SSE2 register (GCC/Clang vector extension): element-wise IEEE arithmetic, so
+namespace detail {
+
+/// W lanes in one vector register (GCC/Clang vector extension): element-wise IEEE arithmetic, so
 /// each lane computes exactly what the scalar expression computes.
-using LanePair = double __attribute__((vector_size(16)));
-inline LanePair load_pair(const double* p) {
-  LanePair v;
-  __builtin_memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store_pair(double* p, LanePair v) { __builtin_memcpy(p, &v, sizeof v); }
+template <int W>
+struct LanePackOf;
+template <>
+struct LanePackOf<2> {
+  using type = double __attribute__((vector_size(16)));
+};
+template <>
+struct LanePackOf<4> {
+  using type = double __attribute__((vector_size(32)));
+};
+template <>
+struct LanePackOf<8> {
+  using type = double __attribute__((vector_size(64)));
+};
 
-/// x · c over q < n in the fixed readout order (see the file comment); x[q] = w[q·K + k].
-template <int K>
-inline void steady_readout_order(const double* c, const double* w, int n, double* out) {
-  constexpr int P = K / 2;
-  LanePair a0[P] = {}, a1[P] = {}, a2[P] = {}, a3[P] = {};
-  int q = 0;
-  for (; q + 4 <= n; q += 4) {
-    const double c0 = c[q], c1 = c[q + 1], c2 = c[q + 2], c3 = c[q + 3];
-    const double* w0 = w + q * K;
-    for (int k = 0; k < P; ++k) {
-      a0[k] += c0 * load_pair(w0 + 2 * k);
-      a1[k] += c1 * load_pair(w0 + K + 2 * k);
-      a2[k] += c2 * load_pair(w0 + 2 * K + 2 * k);
-      a3[k] += c3 * load_pair(w0 + 3 * K + 2 * k);
-    }
-  }
-  LanePair r0[P], r1[P];
-  for (int k = 0; k < P; ++k) {
-    r0[k] = a0[k] + a2[k];
-    r1[k] = a1[k] + a3[k];
-  }
-  if (q + 2 <= n) {
-    for (int k = 0; k < P; ++k) {
-      r0[k] += c[q] * load_pair(w + q * K + 2 * k);
-      r1[k] += c[q + 1] * load_pair(w + (q + 1) * K + 2 * k);
-    }
-    q += 2;
-  }
-  LanePair res[P];
-  for (int k = 0; k < P; ++k) res[k] = r0[k] + r1[k];
-  for (; q < n; ++q)
-    for (int k = 0; k < P; ++k) res[k] += c[q] * load_pair(w + q * K + 2 * k);
-  for (int k = 0; k < P; ++k) store_pair(out + 2 * k, res[k]);
-}
+// A product that is never fused into the following addition: where the target has FMA (AVX-512,
+// -march=native builds) the compiler would otherwise contract a·b + c and round once, and the
+// lanes would no longer compute what the scalar loop of the tools' default target computes.
+// (GCC: an empty asm the product must pass through; Clang: #pragma clang fp contract(off).)
+#if defined(__clang__)
+#define PHASELEAD_LANE_KEEP(x) (void)0
+#else
+#define PHASELEAD_LANE_KEEP(x) __asm__("" : "+v"(x))
+#endif
 
-/// V = Q_1ᵀ W̃ (every pair rotated by −Δt) and the prediction X(t_0)ᵀV = V_0 + Σ cos rows, summed
-/// in q order, for K lanes (w and v: N·K).
-template <int K>
-inline void steady_rotate_lanes(const double* w, double* v, const double* rc, const double* rs, int l, LanePair* pred) {
-  constexpr int P = K / 2;
-  for (int k = 0; k < P; ++k) {
-    pred[k] = load_pair(w + 2 * k);
-    store_pair(v + 2 * k, pred[k]);
-  }
-  for (int q = 0; q < l; ++q) {
-    const double cq = rc[q], sq = rs[q];
-    const double* ws = w + (1 + q) * K;
-    const double* wc = w + (1 + l + q) * K;
-    double* vs = v + (1 + q) * K;
-    double* vc = v + (1 + l + q) * K;
-    for (int k = 0; k < P; ++k) {
-      const LanePair sn = load_pair(ws + 2 * k), cs = load_pair(wc + 2 * k);
-      store_pair(vs + 2 * k, sn * cq - cs * sq);
-      const LanePair cn = cs * cq + sn * sq;
-      store_pair(vc + 2 * k, cn);
-      pred[k] += cn;
-    }
-  }
-}
-
-/// W̃ = α V + K̃ e for K lanes (v and w: N·K).
-template <int K>
-inline void steady_update_lanes(const double* v, double* w, const double* kg, double alpha, const LanePair* e, int n) {
-  constexpr int P = K / 2;
-  for (int q = 0; q < n; ++q) {
-    const double g = kg[q];
-    for (int k = 0; k < P; ++k) store_pair(w + q * K + 2 * k, alpha * load_pair(v + q * K + 2 * k) + g * e[k]);
-  }
-}
-
-/// Runs K lanes (K even) over all samples. y: T × K, lane-major (y[s·K + k]); sums: readouts × K
-/// (only the first `scored` lanes are accumulated; the others may hold any finite data);
-/// scratch: 2 N K doubles.
-template <int K>
-void steady_lanes(const SteadyLaneProblem& p, const double* y, int scored, LaneSums* sums, double* scratch) {
-  static_assert(K % 2 == 0, "lanes come in pairs");
-  constexpr int P = K / 2;
+/// The whole kernel for block width K and pack width W (K a multiple of W); inlined into the
+/// per-target entry points below. Every step: rotate + predict, error, update, readouts.
+template <int K, int W>
+__attribute__((always_inline)) inline void steady_lanes_body(const SteadyLaneProblem& p, const double* y, int scored,
+                                                            LaneSums* sums, double* scratch) {
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#endif
+  static_assert(K % W == 0, "a block is whole packs");
+  using Pack = typename LanePackOf<W>::type;
+  constexpr int P = K / W;
   const int l = p.harmonics, n = 2 * l + 1, T = p.samples;
   double* w = scratch;
   double* v = scratch + n * K;
   std::fill(w, w + n * K, 0.0);
+  const double* rc = p.rot_c;
+  const double* rs = p.rot_s;
+  const double* kg = p.gain;
+  const double alpha = p.alpha;
   for (int s = 0; s < T; ++s) {
     const double* ys = y + static_cast<std::int64_t>(s) * K;
-    LanePair pred[P], e[P];
-    steady_rotate_lanes<K>(w, v, p.rot_c, p.rot_s, l, pred);
-    for (int k = 0; k < P; ++k) e[k] = load_pair(ys + 2 * k) - pred[k];
-    steady_update_lanes<K>(v, w, p.gain, p.alpha, e, n);
+    // V = Q_1ᵀ W̃ (every pair rotated by −Δt); prediction X(t_0)ᵀV = V_0 + Σ cos rows, in q order.
+    Pack pred[P], e[P];
+    for (int k = 0; k < P; ++k) {
+      __builtin_memcpy(&pred[k], w + W * k, sizeof(Pack));
+      __builtin_memcpy(v + W * k, &pred[k], sizeof(Pack));
+    }
+    for (int q = 0; q < l; ++q) {
+      const double cq = rc[q], sq = rs[q];
+      const double* ws = w + (1 + q) * K;
+      const double* wc = w + (1 + l + q) * K;
+      double* vs = v + (1 + q) * K;
+      double* vc = v + (1 + l + q) * K;
+      for (int k = 0; k < P; ++k) {
+        Pack sn, cs;
+        __builtin_memcpy(&sn, ws + W * k, sizeof(Pack));
+        __builtin_memcpy(&cs, wc + W * k, sizeof(Pack));
+        Pack a = sn * cq, b = cs * sq, c = cs * cq, d = sn * sq;
+        PHASELEAD_LANE_KEEP(a);
+        PHASELEAD_LANE_KEEP(b);
+        PHASELEAD_LANE_KEEP(c);
+        PHASELEAD_LANE_KEEP(d);
+        const Pack sv = a - b, cn = c + d;
+        __builtin_memcpy(vs + W * k, &sv, sizeof(Pack));
+        __builtin_memcpy(vc + W * k, &cn, sizeof(Pack));
+        pred[k] += cn;
+      }
+    }
+    for (int k = 0; k < P; ++k) {
+      Pack yk;
+      __builtin_memcpy(&yk, ys + W * k, sizeof(Pack));
+      e[k] = yk - pred[k];
+    }
+    // W̃ = α V + K̃ e.
+    for (int q = 0; q < n; ++q) {
+      const double g = kg[q];
+      for (int k = 0; k < P; ++k) {
+        Pack vq;
+        __builtin_memcpy(&vq, v + q * K + W * k, sizeof(Pack));
+        Pack a = alpha * vq, b = g * e[k];
+        PHASELEAD_LANE_KEEP(a);
+        PHASELEAD_LANE_KEEP(b);
+        const Pack wq = a + b;
+        __builtin_memcpy(w + q * K + W * k, &wq, sizeof(Pack));
+      }
+    }
     for (int r = 0; r < p.readouts; ++r) {
       const int idx = s + p.delay[r];
       if (idx >= T || idx < p.first[r]) continue;
+      // W̃ᵀc in the fixed readout order (file comment): partial sums over q mod 4, ...
+      const double* c = p.kernel + static_cast<std::int64_t>(r) * n;
+      Pack a0[P] = {}, a1[P] = {}, a2[P] = {}, a3[P] = {};
+      auto madd = [&](Pack& acc, double cq, int q, int k) __attribute__((always_inline)) {
+        Pack x;
+        __builtin_memcpy(&x, w + q * K + W * k, sizeof(Pack));
+        Pack m = cq * x;
+        PHASELEAD_LANE_KEEP(m);
+        acc += m;
+      };
+      int q = 0;
+      for (; q + 4 <= n; q += 4)
+        for (int k = 0; k < P; ++k) {
+          madd(a0[k], c[q], q, k);
+          madd(a1[k], c[q + 1], q + 1, k);
+          madd(a2[k], c[q + 2], q + 2, k);
+          madd(a3[k], c[q + 3], q + 3, k);
+        }
+      for (int k = 0; k < P; ++k) {  // ... (s0 + s2) + (s1 + s3), the last whole pair, the odd one
+        a0[k] += a2[k];
+        a1[k] += a3[k];
+      }
+      if (q + 2 <= n) {
+        for (int k = 0; k < P; ++k) {
+          madd(a0[k], c[q], q, k);
+          madd(a1[k], c[q + 1], q + 1, k);
+        }
+        q += 2;
+      }
+      for (int k = 0; k < P; ++k) a0[k] += a1[k];
+      for (; q < n; ++q)
+        for (int k = 0; k < P; ++k) madd(a0[k], c[q], q, k);
       double yl[K];
-      steady_readout_order<K>(p.kernel + static_cast<std::int64_t>(r) * n, w, n, yl);
+      for (int k = 0; k < P; ++k) __builtin_memcpy(yl + W * k, &a0[k], sizeof(Pack));
       const double* yi = y + static_cast<std::int64_t>(idx) * K;
       LaneSums* acc = sums + static_cast<std::int64_t>(r) * K;
-      for (int k = 0; k < scored; ++k) {
+      for (int k = 0; k < std::min(scored, K); ++k) {
         const double ec = yl[k] - yi[k], ed = ys[k] - yi[k];
-        acc[k].comp += ec * ec;
-        acc[k].delayed += ed * ed;
+        double ec2 = ec * ec, ed2 = ed * ed;
+        PHASELEAD_LANE_KEEP(ec2);
+        PHASELEAD_LANE_KEEP(ed2);
+        acc[k].comp += ec2;
+        acc[k].delayed += ed2;
         ++acc[k].count;
       }
     }
   }
 }
+#undef PHASELEAD_LANE_KEEP
 
-/// Lanes per block for `remaining` signals: blocks of 8, the rest rounded up to 2, 4, 6 or 8.
-inline int steady_lane_block(int remaining) {
-  if (remaining >= 7) return 8;
+// One entry point per instruction set (the attribute makes the inlined body use it).
+template <int K>
+void steady_lanes_sse2(const SteadyLaneProblem& p, const double* y, int scored, LaneSums* sums, double* scratch) {
+  steady_lanes_body<K, 2>(p, y, scored, sums, scratch);
+}
+#if defined(__x86_64__)
+#define PHASELEAD_LANES_X86 1
+template <int K>
+__attribute__((target("avx2"))) void steady_lanes_avx2(const SteadyLaneProblem& p, const double* y, int scored,
+                                                        LaneSums* sums, double* scratch) {
+  steady_lanes_body<K, 4>(p, y, scored, sums, scratch);
+}
+template <int K>
+__attribute__((target("avx512f"))) void steady_lanes_avx512(const SteadyLaneProblem& p, const double* y, int scored,
+                                                            LaneSums* sums, double* scratch) {
+  steady_lanes_body<K, 8>(p, y, scored, sums, scratch);
+}
+#endif
+
+}  // namespace detail
+
+/// Doubles per vector register the kernel can use on this CPU, at most `limit`: 8 (AVX-512F), 4
+/// (AVX2) or 2 (SSE2, any x86-64; other targets: the compiler's two-double vectors).
+inline int steady_lane_width(int limit = 8) {
+#if defined(PHASELEAD_LANES_X86)
+  if (limit >= 8 && __builtin_cpu_supports("avx512f")) return 8;
+  if (limit >= 4 && __builtin_cpu_supports("avx2")) return 4;
+#endif
+  (void)limit;
+  return 2;
+}
+
+/// Lanes per block for `remaining` signals with packs of `width` doubles: blocks of 8; the rest
+/// rounded up to whole packs (2, 4, 6 or 8 with pairs; 4 or 8 with quads; 8 with octets).
+inline int steady_lane_block(int remaining, int width = 2) {
+  if (remaining >= 7 || width == 8) return 8;
+  if (width == 4) return remaining >= 5 ? 8 : 4;
   if (remaining >= 5) return 6;
   if (remaining >= 3) return 4;
   return 2;
 }
 
-/// steady_lanes for a runtime block width (one of steady_lane_block's).
-inline void steady_lanes_dispatch(int lanes, const SteadyLaneProblem& p, const double* y, int scored, LaneSums* sums,
-                                  double* scratch) {
+/// The kernel for a block of `lanes` signals (one of steady_lane_block(·, width)'s) with packs of
+/// `width` doubles (one of steady_lane_width's). y: T × lanes, lane-major; sums: readouts × lanes,
+/// only the first `scored` lanes accumulated (the others may hold any finite data); scratch:
+/// 2 N lanes doubles. Every width computes the same bits.
+inline void steady_lanes(int width, int lanes, const SteadyLaneProblem& p, const double* y, int scored, LaneSums* sums,
+                         double* scratch) {
+#if defined(PHASELEAD_LANES_X86)
+  if (width == 8) return detail::steady_lanes_avx512<8>(p, y, scored, sums, scratch);
+  if (width == 4) {
+    if (lanes == 4) return detail::steady_lanes_avx2<4>(p, y, scored, sums, scratch);
+    return detail::steady_lanes_avx2<8>(p, y, scored, sums, scratch);
+  }
+#endif
   switch (lanes) {
-    case 2: return steady_lanes<2>(p, y, scored, sums, scratch);
-    case 4: return steady_lanes<4>(p, y, scored, sums, scratch);
-    case 6: return steady_lanes<6>(p, y, scored, sums, scratch);
-    default: return steady_lanes<8>(p, y, scored, sums, scratch);
+    case 2: return detail::steady_lanes_sse2<2>(p, y, scored, sums, scratch);
+    case 4: return detail::steady_lanes_sse2<4>(p, y, scored, sums, scratch);
+    case 6: return detail::steady_lanes_sse2<6>(p, y, scored, sums, scratch);
+    default: return detail::steady_lanes_sse2<8>(p, y, scored, sums, scratch);
   }
 }
 

@@ -170,8 +170,13 @@ inline Eigen::VectorXd steady_gain(const HarmonicGrid& g, double lambda, double 
 /// all readouts in one pass, O(N) per sample and signal, no sin/cos and no solve in the loop.
 class SteadyOnePortBatch {
  public:
-  SteadyOnePortBatch(const HarmonicGrid& grid, const SignalBatch& batch) : grid_(grid), batch_(&batch) {
+  /// `lane_width`: doubles per vector register for the lanes (steady_lanes.hpp; 0: the widest this
+  /// CPU has). Every width gives the same bits.
+  SteadyOnePortBatch(const HarmonicGrid& grid, const SignalBatch& batch, int lane_width = 0)
+      : grid_(grid), batch_(&batch), width_(lane_width == 0 ? steady_lane_width() : lane_width) {
     grid_.validate();
+    if (width_ != 2 && width_ != 4 && width_ != 8) throw std::invalid_argument("lane width must be 2, 4 or 8");
+    if (steady_lane_width(width_) != width_) throw std::invalid_argument("lane width not supported by this CPU");
     l_ = grid_.harmonics();
     rot_c_.resize(l_);
     rot_s_.resize(l_);
@@ -186,7 +191,7 @@ class SteadyOnePortBatch {
     for (int j0 = 0; j0 < m;) {
       LaneBlock blk;
       blk.first_signal = j0;
-      blk.lanes = steady_lane_block(m - j0);
+      blk.lanes = steady_lane_block(m - j0, width_);
       blk.scored = std::min(blk.lanes, m - j0);
       blk.y.resize(static_cast<std::size_t>(t) * static_cast<std::size_t>(blk.lanes));
       for (int s = 0; s < t; ++s)
@@ -199,6 +204,7 @@ class SteadyOnePortBatch {
   }
 
   [[nodiscard]] int kernel_size() const { return 2 * l_ + 1; }
+  [[nodiscard]] int lane_width() const { return width_; }
 
   /// Scores every readout on every signal for (α, λ, δ). Thread-safe (const, local scratch).
   [[nodiscard]] BatchScore evaluate(double alpha, double lambda, double delta, const std::vector<Readout>& readouts) const {
@@ -243,7 +249,7 @@ class SteadyOnePortBatch {
     std::vector<LaneSums> sums(static_cast<std::size_t>(nr * 8));
     for (const LaneBlock& blk : blocks_) {
       std::fill(sums.begin(), sums.end(), LaneSums{});
-      steady_lanes_dispatch(blk.lanes, p, blk.y.data(), blk.scored, sums.data(), scratch.data());
+      steady_lanes(width_, blk.lanes, p, blk.y.data(), blk.scored, sums.data(), scratch.data());
       for (int r = 0; r < nr; ++r)
         for (int k = 0; k < blk.scored; ++k) {
           const LaneSums& a = sums[static_cast<std::size_t>(r * blk.lanes + k)];
@@ -311,6 +317,7 @@ class SteadyOnePortBatch {
  private:
   HarmonicGrid grid_;
   const SignalBatch* batch_;
+  int width_ = 2;
   int l_ = 0;
   std::vector<double> rot_c_, rot_s_;
   struct LaneBlock {
