@@ -47,8 +47,11 @@ pl_bad(alpha_range "--alpha: 0 is outside" -i ${SIG} --alpha 0)
 pl_bad(delta_negative "--delta: -0.1 is outside" -i ${SIG} --delta -0.1)
 pl_bad(fmin_ge_fmax "f_min .* must be < f_max" -i ${SIG} --f-min 3 --f-max 2)
 pl_bad(df_nonpositive "--df: 0 is outside" -i ${SIG} --df 0)
-pl_bad(bad_mode "mode" -i ${SIG} --mode three-port)
-pl_bad(bad_predictor "predictor" -i ${SIG} --predictor oracle)
+pl_bad(bad_mode "--mode: 'three-port' is not one of one-port\\|two-port" -i ${SIG} --mode three-port)
+# The scenario files' spelling of the same mode is not a flag value (flag values use '-').
+pl_bad(bad_mode_file_spelling "--mode: 'two_port' is not one of one-port\\|two-port" -i ${SIG} --mode two_port)
+pl_bad(bad_predictor "--predictor: 'oracle' is not one of adaptive\\|rbmflc\\|none\\|linear\\|kalman\\|lms"
+       -i ${SIG} --predictor oracle)
 pl_bad(bad_update "unknown update" -i ${SIG} --update quantum)
 pl_bad(both_forms "not both" -i ${SIG} --lambda 0.99 --window-s 0.5)
 pl_bad(params_out_of_range "bad_params.toml \\[rbmflc\\]: lambda = 1.5 is out of range \\(0, 1\\]" -i ${SIG} --params ${D}/bad_params.toml)

@@ -39,6 +39,29 @@ pl_cfg_bad(compensate_delay_nan phaselead-compensate "--delay-ms: nan is not fin
 pl_cfg_bad(compensate_xi_inf phaselead-compensate "--xi: inf is not finite"
            -i ${PROJECT_SOURCE_DIR}/scenarios/data/reaching_60s.csv --xi inf)
 
+# Choice flags (config/cli_checks.hpp add_choice): a name outside the enum's table is refused
+# with the accepted names; a scenario file's choice key likewise (config/toml_reader.hpp).
+pl_cfg_bad(choice_leader_clocks phaselead-leader "--clocks: 'synchronized' is not one of estimate\\|synchronised"
+           ${S} --clocks synchronized --wait-timeout 1)
+pl_cfg_bad(choice_follower_rt phaselead-follower "--rt: 'best_effort' is not one of require\\|best-effort\\|off"
+           ${S} --rt best_effort --wait-timeout 1)
+pl_cfg_bad(choice_sim_mode_flag_spelling phaselead-sim "\\[compensator\\].*'two-port'.*none\\|one_port\\|two_port"
+           ${S} --set compensator.mode=two-port ${Q})
+pl_cfg_bad(choice_sim_task phaselead-sim "\\[operator\\].*'reach'.*point_to_point\\|tap\\|press_and_hold"
+           ${S} --set operator.task=reach ${Q})
+pl_cfg_bad(choice_sim_scenario_mode phaselead-sim "\\[scenario\\].*'both'.*bilateral\\|unilateral"
+           ${S} --set scenario.mode=both ${Q})
+if(TARGET phaselead-netshim)
+  pl_cfg_bad(choice_netshim_site phaselead-netshim "--site: 'middle' is not one of leader\\|follower" ${S} --site middle)
+endif()
+if(TARGET phaselead-tune)
+  pl_cfg_bad(choice_tune_objective phaselead-tune "--objective: 'best' is not one of mean\\|worst" --objective best)
+endif()
+if(TARGET phaselead-latency)
+  pl_cfg_bad(choice_latency_mode phaselead-latency "--mode: 'udp' is not one of raw\\|comm" pingpong --mode udp)
+  pl_cfg_bad(choice_latency_rt phaselead-latency "--rt: 'fifo' is not one of require\\|best-effort\\|off" loop --rt fifo)
+endif()
+
 # Session keys (authenticated links): no key and no --insecure, a key file others can read, a
 # malformed one, both --key and --insecure, and phaselead-keygen over an existing file are all
 # refused with the reason before any handshake.

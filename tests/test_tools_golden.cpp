@@ -148,12 +148,11 @@ json compensate_outputs() {
   for (std::size_t c = 0; c < in.header.size(); ++c) {
     if (static_cast<int>(c) == tc) continue;
     const auto& y = in.columns[c];
-    std::vector<std::string> labels(kComparedPredictors.begin(), kComparedPredictors.end());
-    labels.push_back("adaptive");  // the default predictor (issue 9)
-    for (const std::string& l : labels) {
-      const std::string pred = l.substr(0, l.find(' '));
-      const std::string mode = l.find(' ') == std::string::npos ? "one-port" : l.substr(l.find(' ') + 1);
-      const OfflineResult r = run_offline_predictor(pred, mode, o, p, t, y, d);
+    std::vector<OfflineRun> runs(kComparedPredictors.begin(), kComparedPredictors.end());
+    runs.push_back({OfflinePredictor::adaptive});  // the default predictor (issue 9)
+    for (const OfflineRun& run : runs) {
+      const std::string l = label(run);
+      const OfflineResult r = run_offline_predictor(run, o, p, t, y, d);
       const NrmseAccumulator acc = score(t, y, r, d, o.warmup_s);
       BitHash hd, hc;
       for (double v : r.delayed) hd.add(v);

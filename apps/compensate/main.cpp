@@ -30,12 +30,11 @@ int main(int argc, char** argv) {
   app.add_option("-i,--input", o.input, "input CSV")->required();
   app.add_option("-o,--output", o.output, "output CSV (optional)");
   app.add_option("--delay-ms", o.delay_ms, "one-way delay [ms], rounded to whole samples")->check(finite_in(0, 10000));
-  app.add_option("--mode", o.mode, "one-port (decompose at the receiver) | two-port (weights sent)")
-      ->check(CLI::IsMember({"one-port", "two-port"}));
-  app.add_option("--predictor", o.predictor,
-                 "adaptive (default: the self-adapting bank) | rbmflc (the paper's method, --preset) | none | linear | "
-                 "kalman | lms")
-      ->check(CLI::IsMember({"adaptive", "rbmflc", "none", "linear", "kalman", "lms"}));
+  tools::add_choice(app, "--mode", o.mode, tools::kOfflineModeNames,
+                    "one-port (decompose at the receiver) | two-port (weights sent)");
+  tools::add_choice(app, "--predictor", o.predictor, tools::kOfflinePredictorNames,
+                    "adaptive (default: the self-adapting bank) | rbmflc (the paper's method, --preset) | none | linear | "
+                    "kalman | lms");
   app.add_flag("--compare", o.compare,
                "also run every bank member alone, the paper's R-BMFLC (both modes) and every baseline, side by side");
   app.add_flag("--explain", o.explain,
@@ -105,23 +104,22 @@ int main(int argc, char** argv) {
       };
       std::vector<Row> rows;
       std::vector<double> leader, mean_weight;
+      const tools::OfflineRun chosen{o.predictor, o.mode};
       const OfflineResult main = o.explain ? tools::run_adaptive_explained(ap, t, y, d, leader, mean_weight)
-                                           : tools::run_offline_predictor(o.predictor, o.mode, o, p, t, y, d);
-      rows.push_back({o.predictor + (o.predictor == "rbmflc" ? " " + o.mode : ""), score(t, y, main, d, o.warmup_s)});
+                                           : tools::run_offline_predictor(chosen, o, p, t, y, d);
+      rows.push_back({tools::label(chosen), score(t, y, main, d, o.warmup_s)});
       if (o.compare) {
-        if (o.predictor != "adaptive")
-          rows.push_back({"adaptive", score(t, y, tools::run_offline_predictor("adaptive", o.mode, o, p, t, y, d), d, o.warmup_s)});
+        if (o.predictor != tools::OfflinePredictor::adaptive)
+          rows.push_back({"adaptive", score(t, y, tools::run_offline_predictor({.mode = o.mode}, o, p, t, y, d), d,
+                                            o.warmup_s)});
         for (int m = 0; m < bank.size(); ++m)
           if (m != bank.hold_index())
-            rows.push_back({"  " + bank.name(m), score(t, y, tools::run_offline_predictor("member:" + std::to_string(m),
-                                                                                         o.mode, o, p, t, y, d),
-                                                       d, o.warmup_s)});
-        for (const char* extra : tools::kComparedPredictors) {
-          const std::string label = extra;
-          if (label == rows[0].label) continue;
-          const std::string pred = label.substr(0, label.find(' '));
-          const std::string mode = label.find(' ') == std::string::npos ? "one-port" : label.substr(label.find(' ') + 1);
-          rows.push_back({label, score(t, y, tools::run_offline_predictor(pred, mode, o, p, t, y, d), d, o.warmup_s)});
+            rows.push_back({"  " + bank.name(m),
+                            score(t, y, tools::run_offline_predictor({.mode = o.mode, .member = m}, o, p, t, y, d), d,
+                                  o.warmup_s)});
+        for (const tools::OfflineRun& extra : tools::kComparedPredictors) {
+          if (tools::label(extra) == rows[0].label) continue;  // the chosen run, already printed
+          rows.push_back({tools::label(extra), score(t, y, tools::run_offline_predictor(extra, o, p, t, y, d), d, o.warmup_s)});
         }
       }
       fmt::print("\ncolumn {}:\n  {:<20} {:>8} {:>14} {:>14}\n", name, "predictor", "NRMSE", "RMSE comp", "RMSE delayed");

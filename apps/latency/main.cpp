@@ -101,12 +101,16 @@ void set_fifo(int prio) {
   if (prio > 0) (void)set_fifo_priority(prio);
 }
 
-int run_pingpong(const std::string& mode, int count, const std::string& url, int prio) {
+/// pingpong --mode: bare LCM instances, or through the stations' comm thread (LcmComm).
+enum class PingPongPath { raw, comm };
+constexpr detail::EnumNames<PingPongPath, 2> kPingPongPathNames{{{PingPongPath::raw, "raw"}, {PingPongPath::comm, "comm"}}};
+
+int run_pingpong(PingPongPath mode, int count, const std::string& url, int prio) {
   auto rtt = std::make_unique<DurationHistogram<20000, 1000>>();
   auto one_way = std::make_unique<DurationHistogram<20000, 1000>>();  // µs resolution (utime)
   std::uint64_t timeouts = 0;
   std::atomic<bool> stop{false};
-  if (mode == "raw") {
+  if (mode == PingPongPath::raw) {
     lcm::LCM a(url), b(url);
     if (!a.good() || !b.good()) throw std::runtime_error("LCM init failed for " + url);
     RawEcho echo{&b, one_way.get()};
@@ -195,7 +199,7 @@ int run_pingpong(const std::string& mode, int count, const std::string& url, int
     ca.stop();
     cb.stop();
   }
-  nlohmann::json j = {{"mode", mode}, {"url", url}, {"round_trip_us", hist_json(*rtt)},
+  nlohmann::json j = {{"mode", detail::name_of(kPingPongPathNames, mode)}, {"url", url}, {"round_trip_us", hist_json(*rtt)},
                       {"one_way_us", hist_json(*one_way)}, {"timeouts", timeouts}};
   std::cout << j.dump(2) << "\n";
   return kExitOk;
@@ -243,14 +247,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   double duration = 30;
   int priority = 80, cpu = -1, count = 5000, pp_prio = 70;
-  std::string rt = "best-effort", mode = "raw", url = kDefaultLcmUrl;
+  RealtimePolicy rt = RealtimePolicy::best_effort;
+  PingPongPath mode = PingPongPath::raw;
+  std::string url = kDefaultLcmUrl;
   auto* loop = app.add_subcommand("loop", "1 kHz PeriodicLoop wake-up latency");
   loop->add_option("--duration", duration, "seconds")->check(finite_in(1e-3, 86400));
   loop->add_option("--priority", priority, "SCHED_FIFO priority");
   loop->add_option("--cpu", cpu, "pin to CPU");
-  loop->add_option("--rt", rt, detail::names_list(kRealtimePolicyNames))->check(one_of(kRealtimePolicyNames));
+  add_choice(*loop, "--rt", rt, kRealtimePolicyNames, detail::names_list(kRealtimePolicyNames));
   auto* pp = app.add_subcommand("pingpong", "LCM round trip: raw vs through the comm thread");
-  pp->add_option("--mode", mode, "raw | comm")->check(CLI::IsMember({"raw", "comm"}));
+  add_choice(*pp, "--mode", mode, kPingPongPathNames, "raw | comm");
   pp->add_option("--count", count, "round trips (one per ms)");
   pp->add_option("--lcm-url", url, "LCM URL");
   pp->add_option("--priority", pp_prio, "SCHED_FIFO priority of the LCM threads (0: normal)");
@@ -263,7 +269,7 @@ int main(int argc, char** argv) {
     if (*inj) return run_inject(channel, url);
     if (*loop) {
       RealtimeParams rp;
-      rp.policy = *parse_realtime_policy(rt);  // checked by one_of
+      rp.policy = rt;
       rp.priority = priority;
       rp.cpu = cpu;
       return run_loop(duration, rp);

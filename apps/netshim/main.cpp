@@ -34,14 +34,15 @@ int main(int argc, char** argv) {
   app.add_option("--exit-after-leader", exit_after,
                  "exit this many seconds after the leader reports done (0: run until SIGINT/SIGTERM)")
       ->check(finite_in(0, 3600));
-  std::string site, bridge_listen, bridge_peer;
-  app.add_option("--site", site, "bridge mode: which site this endpoint serves")
-      ->check(CLI::IsMember({"leader", "follower"}));
+  BridgeSite site = BridgeSite::leader;
+  std::string bridge_listen, bridge_peer;
+  CLI::Option* site_given =
+      add_choice(app, "--site", site, kBridgeSiteNames, "bridge mode: which site this endpoint serves")->default_str("");
   app.add_option("--bridge-listen", bridge_listen, "bridge mode: local IPv4 address:port to receive on");
   app.add_option("--bridge-peer", bridge_peer, "bridge mode: the other endpoint's IPv4 address:port");
   CLI11_PARSE(app, argc, argv);
-  const bool bridge = !site.empty() || !bridge_listen.empty() || !bridge_peer.empty();
-  if (bridge && (site.empty() || bridge_listen.empty() || bridge_peer.empty())) {
+  const bool bridge = site_given->count() > 0 || !bridge_listen.empty() || !bridge_peer.empty();
+  if (bridge && (site_given->count() == 0 || bridge_listen.empty() || bridge_peer.empty())) {
     std::cerr << "phaselead-netshim: bridge mode needs --site, --bridge-listen and --bridge-peer\n";
     return kExitUsage;
   }
@@ -74,14 +75,14 @@ int main(int argc, char** argv) {
   try {
     LcmComm::Params cp{opt.lcm_url, opt.prefix};
     cp.auth = opt.authenticator("phaselead-netshim");
-    cp.rt_priority = opt.rt == "off" ? 0 : std::max(1, opt.priority - 5);
+    cp.rt_priority = opt.rt == RealtimePolicy::off ? 0 : std::max(1, opt.priority - 5);
     LcmComm comm(cp);
     NetShim shim(comm, params, hash, name);
     std::unique_ptr<UdpBridge> link;
     if (bridge) {
       UdpBridgeParams bp{bridge_listen, bridge_peer, {}};
       for (const char* ch : {"SESSION", "TIMESYNC", "LINK_STATUS"}) bp.forward.push_back(comm.channel(ch));
-      if (site == "leader") bp.forward.push_back(comm.channel("LEADER_STATE"));
+      if (site == BridgeSite::leader) bp.forward.push_back(comm.channel("LEADER_STATE"));
       else for (const char* ch : {"FOLLOWER_FORCE", "FOLLOWER_WEIGHTS"}) bp.forward.push_back(comm.channel(ch));
       link = std::make_unique<UdpBridge>(comm, bp, [&shim, &link](const std::string& ch, const void* d, int n) {
         if (!shim.on_remote_data(ch, d, n)) link->republish(ch, d, n);
@@ -115,7 +116,7 @@ int main(int argc, char** argv) {
     std::string alarms;
     const std::uint64_t n_alarms = security_alarms(comm, &alarms);
     j["security_alarms"] = n_alarms;
-    if (link) j["bridge"] = link->statistics(), j["bridge"]["site"] = site;
+    if (link) j["bridge"] = link->statistics(), j["bridge"]["site"] = detail::name_of(kBridgeSiteNames, site);
     const std::string path = (std::filesystem::path(opt.log_dir) / "netshim_stats.json").string();
     std::string err;
     if (!write_json(path, j, &err)) {

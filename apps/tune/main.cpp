@@ -100,9 +100,8 @@ int main(int argc, char** argv) {
                  "train on corpus kinds instead of the paper's reaching signal (comma list; phaselead-signal "
                  "--list-kinds): every --train-seeds seed of every kind");
   app.add_option("--heldout-kinds", o.heldout_kinds, "held-out corpus kinds (default: --train-kinds)");
-  app.add_option("--objective", o.objective, "with kinds: NC pooled per kind, then the mean or the worst kind")
-      ->check(CLI::IsMember({"mean", "worst"}))
-      ->capture_default_str();
+  add_choice(app, "--objective", o.objective, kKindObjectiveNames,
+             "with kinds: NC pooled per kind, then the mean or the worst kind");
   app.add_option("--train-csv", o.train_csv, "training signals from a CSV (t, signal columns) instead of seeds");
   app.add_option("--heldout-csv", o.heldout_csv, "held-out signals from a CSV instead of seeds");
   app.add_option("--noise-m", o.noise_m, "sensor noise std of the generated signals [m]")->capture_default_str()->check(finite_in(0, 1));

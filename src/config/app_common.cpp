@@ -21,8 +21,7 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--lcm-url", lcm_url, "LCM provider URL (default: udpm, ttl=0 = this host only)");
   app.add_option("--channel-prefix", prefix, "LCM channel name prefix");
   app.add_option("--duration", duration_s, "run length [s] (default: the scenario's)")->check(finite_in(1e-3, 86400));
-  app.add_option("--rt", rt, "real-time policy: " + detail::names_list(kRealtimePolicyNames))
-      ->check(one_of(kRealtimePolicyNames));
+  add_choice(app, "--rt", rt, kRealtimePolicyNames, "real-time policy: " + detail::names_list(kRealtimePolicyNames));
   app.add_option("--priority", priority, "SCHED_FIFO priority of the real-time thread")->check(CLI::Range(1, 99));
   app.add_option("--cpu", cpu, "pin the real-time thread to this CPU (-1: no pinning)")->check(finite_in(-1, 4095, true));
   app.add_option("--log-dir", log_dir, "directory for CSV logs and JSON statistics");
@@ -32,10 +31,9 @@ void DistributedOptions::add_to(CLI::App& app) {
   app.add_option("--seed", seed, "master seed (overrides scenario.seed, as phaselead-sim --seed)")
       ->check(finite_in(0, 9007199254740992.0, true));
   app.add_flag("-q,--quiet", quiet, "less console output");
-  app.add_option("--clocks", clocks,
-                 "estimate: measure the offset to the leader's clock (time transfer on the session); "
-                 "synchronised: the hosts' clocks already agree (chrony/PTP), use them as they are")
-      ->check(one_of(kClockSourceNames));
+  add_choice(app, "--clocks", clocks, kClockSourceNames,
+             "estimate: measure the offset to the leader's clock (time transfer on the session); "
+             "synchronised: the hosts' clocks already agree (chrony/PTP), use them as they are");
   app.add_option("--test-clock-ppm", test_clock_ppm,
                  "testing: this process's clock runs this many ppm fast (negative: slow), |ppm| <= 1000")
       ->check(finite_in(-1000, 1000))
@@ -93,9 +91,7 @@ std::vector<std::string> DistributedOptions::overrides() const {
 
 RealtimeParams DistributedOptions::realtime() const {
   RealtimeParams p;
-  const auto pol = parse_realtime_policy(rt);
-  if (!pol) throw CLI::ValidationError("--rt", "must be require, best-effort or off");
-  p.policy = *pol;
+  p.policy = rt;
   p.priority = priority;
   p.cpu = cpu;
   return p;

@@ -33,7 +33,7 @@ struct DistributedOptions {
   std::string lcm_url{kDefaultLcmUrl};  ///< --lcm-url
   std::string prefix{"PHASELEAD_"};     ///< --channel-prefix
   double duration_s{-1};                ///< --duration; <0: the scenario's
-  std::string rt{"best-effort"};        ///< --rt require|best-effort|off
+  RealtimePolicy rt{RealtimePolicy::best_effort};  ///< --rt, a kRealtimePolicyNames name
   int priority{80};                     ///< --priority (SCHED_FIFO)
   int cpu{-1};                          ///< --cpu (pin the real-time thread)
   std::string log_dir{"."};             ///< --log-dir (CSV logs and JSON statistics)
@@ -43,7 +43,7 @@ struct DistributedOptions {
   bool quiet{false};
   std::string key_file;                 ///< --key (default $PHASELEAD_KEY_FILE): pre-shared session key
   bool insecure{false};                 ///< --insecure: no authentication (announced at every start)
-  std::string clocks{"estimate"};       ///< --clocks, a kClockSourceNames name
+  ClockSource clocks{ClockSource::estimate};      ///< --clocks, a kClockSourceNames name
   double test_clock_ppm{0};             ///< --test-clock-ppm: run this process's clock fast/slow (tests)
   void add_to(CLI::App& app);
   /// --key / --insecure (leader, follower, netshim: the processes on the links).
@@ -54,11 +54,11 @@ struct DistributedOptions {
   /// Applies the clock-rate test hook (--test-clock-ppm); call once at process start.
   void apply_test_hooks() const;
   bool clocks_synchronised() const {
-    return detail::value_named(kClockSourceNames, clocks) == ClockSource::synchronised;
+    return clocks == ClockSource::synchronised;
   }
   /// The scenario overrides these options imply, in phaselead-sim's `--set` syntax.
   std::vector<std::string> overrides() const;
-  RealtimeParams realtime() const;      ///< throws CLI::ValidationError on a bad --rt
+  RealtimeParams realtime() const;
 };
 
 /// Installs SIGINT/SIGTERM handlers that set the returned flag (async-signal-safe).

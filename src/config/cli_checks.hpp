@@ -1,7 +1,9 @@
 #pragma once
 // Command-line number checks shared by every tool: CLI11's Range/PositiveNumber let NaN through
 // (every comparison with NaN is false), so each numeric flag uses finite_in() instead; a flag
-// that names an enum value uses one_of() with the enum's name table.
+// that names an enum value uses one_of() with the enum's name table, or add_choice(), which also
+// stores the named value. Flag values are spelled with '-' (best-effort, two-port), as the flags
+// are; the same choice in a TOML file is spelled with '_' (two_port), as its keys are.
 #include <cmath>
 #include <string>
 
@@ -41,6 +43,18 @@ CLI::Validator one_of(const detail::EnumNames<E, N>& names) {
         return fmt::format("'{}' is not one of {}", s, detail::names_list(names));
       },
       detail::names_list(names), "ONE_OF");
+}
+
+/// Adds `flag` (e.g. "--mode") taking one name of `names`: the value it names is stored in `out`
+/// (whose value on entry is the default --help shows); any other name is rejected with the list.
+template <class E, std::size_t N>
+CLI::Option* add_choice(CLI::App& app, const std::string& flag, E& out, const detail::EnumNames<E, N>& names,
+                        const std::string& help) {
+  return app
+      .add_option_function<std::string>(
+          flag, [&out, &names](const std::string& s) { out = *detail::value_named(names, s); }, help)
+      ->check(one_of(names))
+      ->default_str(detail::name_of(names, out));
 }
 
 }  // namespace phaselead::tools

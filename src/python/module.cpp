@@ -109,15 +109,16 @@ const std::set<std::string> kBaselineKeys{"velocity_cutoff_hz", "kalman_jerk_psd
                                           "output_min", "output_max"};
 
 tools::CompensateOptions compensate_options(const std::string& mode, const std::string& predictor,
-                                            const py::kwargs& kw) {
+                                            const py::kwargs& kw, tools::OfflineRun& run) {
   tools::CompensateOptions o;
-  if (mode != "one-port" && mode != "two-port") value_error(fmt::format("mode: '{}' not in {{one-port, two-port}}", mode));
-  // phaselead-compensate's --predictor names, plus "member:<index>" of the adaptive bank.
-  if (predictor != "adaptive" && predictor != "rbmflc" && predictor != "none" && predictor != "linear" &&
-      predictor != "kalman" && predictor != "lms" && predictor.rfind("member:", 0) != 0)
-    value_error(fmt::format("unknown predictor '{}' (adaptive|rbmflc|none|linear|kalman|lms|member:<index>)", predictor));
-  o.mode = mode;
-  o.predictor = predictor;
+  try {
+    // phaselead-compensate's --predictor and --mode names, plus "member:<index>" of the adaptive bank.
+    run = tools::offline_run_named(predictor, mode);
+  } catch (const tools::ToolError& e) {
+    value_error(e.what());
+  }
+  o.mode = run.mode;
+  o.predictor = run.predictor;
   auto num = [&](const char* k, double& out) {
     if (!kw.contains(k)) return;
     try {
@@ -154,10 +155,11 @@ py::array_t<double> compensate(const py::handle& t, const py::handle& y, double 
                                const std::string& predictor, double warmup_s, const std::optional<std::string>& params,
                                const py::kwargs& kw) {
   const OfflineInput in = offline_input(t, y, delay_s, warmup_s);
-  tools::CompensateOptions o = compensate_options(mode, predictor, kw);
+  tools::OfflineRun run;
+  tools::CompensateOptions o = compensate_options(mode, predictor, kw, run);
   const CompensatorParams p = rbmflc_params(kw, in.dt, params.value_or(""), kBaselineKeys);
   tools::prepare_baselines(o, p);
-  return to_array(tools::run_offline_predictor(o.predictor, o.mode, o, p, in.t, in.y, in.d).compensated);
+  return to_array(tools::run_offline_predictor(run, o, p, in.t, in.y, in.d).compensated);
 }
 
 py::array_t<double> delay(const py::handle& t, const py::handle& y, double delay_s) {
@@ -188,7 +190,8 @@ double positive_dt(double dt) {
 void register_offline(py::module_& m) {
   const tools::CompensateOptions d;
   m.def("compensate", &compensate, py::arg("t"), py::arg("y"), py::arg("delay_s") = d.delay_ms * 1e-3,
-        py::arg("mode") = d.mode, py::arg("predictor") = d.predictor, py::kw_only(),
+        py::arg("mode") = std::string(detail::name_of(tools::kOfflineModeNames, d.mode)),
+        py::arg("predictor") = std::string(detail::name_of(tools::kOfflinePredictorNames, d.predictor)), py::kw_only(),
         py::arg("warmup_s") = d.warmup_s, py::arg("params") = py::none(),
         R"(Offline delay compensation of a uniformly sampled signal, phaselead-compensate's definition.
 

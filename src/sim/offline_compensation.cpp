@@ -1,12 +1,43 @@
 #include "sim/offline_compensation.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "config/tool_error.hpp"
 #include "config/params_io.hpp"
 
 namespace phaselead::tools {
+
+std::string label(const OfflineRun& r) {
+  if (r.member >= 0) return "member:" + std::to_string(r.member);
+  std::string l = detail::name_of(kOfflinePredictorNames, r.predictor);
+  if (r.predictor == OfflinePredictor::rbmflc) l += std::string(" ") + detail::name_of(kOfflineModeNames, r.mode);
+  return l;
+}
+
+OfflineRun offline_run_named(const std::string& predictor, const std::string& mode) {
+  OfflineRun r;
+  const auto m = detail::value_named(kOfflineModeNames, mode);
+  if (!m) throw ToolError(fmt::format("mode: '{}' is not one of {}", mode, detail::names_list(kOfflineModeNames)));
+  r.mode = *m;
+  if (predictor.rfind("member:", 0) == 0) {
+    const char* first = predictor.data() + 7;
+    const char* last = predictor.data() + predictor.size();
+    const auto [end, ec] = std::from_chars(first, last, r.member);
+    if (ec != std::errc{} || end != last || first == last || r.member < 0)
+      throw ToolError(fmt::format("predictor '{}': member:<index> needs a whole number >= 0", predictor));
+    return r;
+  }
+  const auto p = detail::value_named(kOfflinePredictorNames, predictor);
+  if (!p)
+    throw ToolError(fmt::format("unknown predictor '{}' ({}|member:<index>)", predictor,
+                                detail::names_list(kOfflinePredictorNames)));
+  r.predictor = *p;
+  return r;
+}
 
 CompensatorParams resolve_compensate_params(const CompensateOptions& o, double dt) {
   CompensatorParams p = o.params.empty() ? preset(o.preset, dt) : load_params_file(o.params, dt);
@@ -58,9 +89,9 @@ void prepare_baselines(CompensateOptions& o, const CompensatorParams& p) {
   } catch (const std::invalid_argument& e) {
     throw ToolError(std::string("--output-min/--output-max: ") + e.what());
   }
-  if (o.predictor == "adaptive" && o.mode == "two-port")
+  if (o.predictor == OfflinePredictor::adaptive && o.mode == CompensatorMode::two_port)
     throw ToolError("--mode two-port needs --predictor rbmflc (the adaptive two-port is not implemented; see README)");
-  if (o.explain && o.predictor != "adaptive") throw ToolError("--explain needs --predictor adaptive");
+  if (o.explain && o.predictor != OfflinePredictor::adaptive) throw ToolError("--explain needs --predictor adaptive");
 }
 
 AdaptiveParams adaptive_compensate_params(const CompensateOptions& o, double dt) {
@@ -93,49 +124,50 @@ OfflineResult run_adaptive_explained(const AdaptiveParams& a, const std::vector<
 }
 
 namespace {
-OfflineResult run_baseline(const std::string& name, const std::string& mode, const CompensateOptions& o,
-                           const CompensatorParams& p, const std::vector<double>& t, const std::vector<double>& y,
-                           int d) {
-  if (name == "rbmflc") {
-    if (mode == "two-port") return run_two_port_offline(p, t, y, d);
-    OnePortCompensator<double> c(p);
-    return run_one_port_offline(c, t, y, d);
+OfflineResult run_baseline(const OfflineRun& run, const CompensateOptions& o, const CompensatorParams& p,
+                           const std::vector<double>& t, const std::vector<double>& y, int d) {
+  switch (run.predictor) {
+    case OfflinePredictor::rbmflc: {
+      if (run.mode == CompensatorMode::two_port) return run_two_port_offline(p, t, y, d);
+      OnePortCompensator<double> c(p);
+      return run_one_port_offline(c, t, y, d);
+    }
+    case OfflinePredictor::none: {
+      NoCompensation<double> c;
+      return run_one_port_offline(c, t, y, d);
+    }
+    case OfflinePredictor::linear: {
+      LinearExtrapolation<double> c(o.linear);
+      return run_one_port_offline(c, t, y, d);
+    }
+    case OfflinePredictor::kalman: {
+      KalmanPredictor<double> c(o.kalman);
+      return run_one_port_offline(c, t, y, d);
+    }
+    case OfflinePredictor::lms: {
+      LmsBmflcParams lp;
+      lp.grid = p.rbmflc.grid;
+      lp.mu = o.lms_mu;
+      lp.xi = p.xi;
+      LmsBmflc<double> c(lp);
+      return run_one_port_offline(c, t, y, d);
+    }
+    case OfflinePredictor::adaptive: break;
   }
-  if (name == "none") {
-    NoCompensation<double> c;
-    return run_one_port_offline(c, t, y, d);
-  }
-  if (name == "linear") {
-    LinearExtrapolation<double> c(o.linear);
-    return run_one_port_offline(c, t, y, d);
-  }
-  if (name == "kalman") {
-    KalmanPredictor<double> c(o.kalman);
-    return run_one_port_offline(c, t, y, d);
-  }
-  if (name == "lms") {
-    LmsBmflcParams lp;
-    lp.grid = p.rbmflc.grid;
-    lp.mu = o.lms_mu;
-    lp.xi = p.xi;
-    LmsBmflc<double> c(lp);
-    return run_one_port_offline(c, t, y, d);
-  }
-  throw ToolError("unknown predictor '" + name + "' (adaptive|rbmflc|none|linear|kalman|lms)");
+  throw ToolError("offline: the adaptive bank is not a baseline");
 }
 }  // namespace
 
-OfflineResult run_offline_predictor(const std::string& name, const std::string& mode, const CompensateOptions& o,
-                                    const CompensatorParams& p, const std::vector<double>& t,
-                                    const std::vector<double>& y, int d) {
+OfflineResult run_offline_predictor(const OfflineRun& run, const CompensateOptions& o, const CompensatorParams& p,
+                                    const std::vector<double>& t, const std::vector<double>& y, int d) {
   const double dt = p.rbmflc.update_dt / p.decimation;
-  if (name == "adaptive" || name.rfind("member:", 0) == 0) {
+  if (run.predictor == OfflinePredictor::adaptive || run.member >= 0) {
     AdaptiveParams a = adaptive_compensate_params(o, dt);
-    if (name != "adaptive") a.bank = a.bank.only(std::stoi(name.substr(7)));
+    if (run.member >= 0) a.bank = a.bank.only(run.member);
     AdaptiveCompensator<double> c(a);
     return run_one_port_offline(c, t, y, d);
   }
-  OfflineResult r = run_baseline(name, mode, o, p, t, y, d);
+  OfflineResult r = run_baseline(run, o, p, t, y, d);
   if (o.limits.active())
     for (auto& v : r.compensated) v = o.limits.apply(v);  // the same physical limits for every row
   return r;

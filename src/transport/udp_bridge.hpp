@@ -20,12 +20,18 @@
 #include <nlohmann/json.hpp>
 #include <netinet/in.h>
 
+#include "phaselead/detail/enum_names.hpp"
 #include "transport/lcm_comm.hpp"
 
 namespace phaselead::tools {
 
 /// "a.b.c.d:port" → sockaddr (IPv4 literal, no name lookup). Throws std::invalid_argument.
 sockaddr_in parse_udp_endpoint(const std::string& s);
+
+/// phaselead-netshim --site: the site whose raw data a bridge endpoint forwards to the peer.
+enum class BridgeSite { leader, follower };
+inline constexpr detail::EnumNames<BridgeSite, 2> kBridgeSiteNames{{
+    {BridgeSite::leader, "leader"}, {BridgeSite::follower, "follower"}}};
 
 struct UdpBridgeParams {
   std::string listen;                 ///< local address:port to receive on

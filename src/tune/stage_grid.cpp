@@ -29,7 +29,7 @@ CellRow optimise_cell(const TuneContext& c, double f, double ms, const SteadyOne
   mo.threads = 1;
   mo.seed = c.o.ms.seed * 1000003ULL + static_cast<std::uint64_t>(std::llround(f * 1000)) * 10007ULL +
             static_cast<std::uint64_t>(std::llround(ms * 1000));
-  Objective obj = rbmflc_objective(eval, sp, {d}, c.train.dt, c.train.groups, c.o.objective == "worst");
+  Objective obj = rbmflc_objective(eval, sp, {d}, c.train.dt, c.train.groups, c.o.objective == KindObjective::worst);
   if (c.o.no_batch) {  // signal by signal, for the speed comparison
     obj = [&c, sp, d, f](const std::vector<double>& x) {
       const RbmflcPoint p = decode(sp, x, c.train.dt);
@@ -56,7 +56,7 @@ CellRow optimise_cell(const TuneContext& c, double f, double ms, const SteadyOne
   row.near_best = r.near_best;
   const BatchScore ex = exact_one_port_batch(rbmflc_params(c.grid(f), row.p, c.train.dt), c.train, {{d, 1.0}});
   row.nc_sig = nc_per_signal(ex, 0);
-  row.nc_exact_pooled = ex.grouped_nc(0, c.train.groups, c.o.objective == "worst");  // = pooled without kinds
+  row.nc_exact_pooled = ex.grouped_nc(0, c.train.groups, c.o.objective == KindObjective::worst);  // = pooled without kinds
   row.rmse = ex.pooled(0).rmse();
   row.seconds = now_s() - t0;
   return row;

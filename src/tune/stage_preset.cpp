@@ -23,7 +23,7 @@ RbmflcPoint joint_optimum(TuneContext& c, double f, double xi, const SignalBatch
   MultistartOptions mo = c.o.ms;
   mo.threads = c.o.threads;
   mo.seed = c.o.ms.seed * 7777ULL + static_cast<std::uint64_t>(std::llround(xi * 1000));
-  const MultistartResult r = multistart(rbmflc_objective(eval, sp, ds, batch.dt, batch.groups, c.o.objective == "worst"), sp.lower(), sp.upper(), mo, c.stop);
+  const MultistartResult r = multistart(rbmflc_objective(eval, sp, ds, batch.dt, batch.groups, c.o.objective == KindObjective::worst), sp.lower(), sp.upper(), mo, c.stop);
   if (r.stopped) throw ToolError("interrupted");
   if (fval) *fval = r.f;
   if (near) *near = r.near_best;

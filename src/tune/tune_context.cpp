@@ -100,7 +100,6 @@ void make_tune_context(TuneContext& c, const TuneOptions& options, const std::st
       throw ToolError(fmt::format("seed {} is in both --train-seeds and --heldout-seeds", s));
   ts.kinds = parse_kinds(o.train_kinds, "--train-kinds");
   hs.kinds = parse_kinds(o.heldout_kinds.empty() ? o.train_kinds : o.heldout_kinds, "--heldout-kinds");
-  if (o.objective != "mean" && o.objective != "worst") throw ToolError("--objective must be mean or worst");
   if (!ts.kinds.empty())
     for (auto s : ts.seeds)
       if (s >= signals::kHeldOutSeedBase)
@@ -132,7 +131,7 @@ void make_tune_context(TuneContext& c, const TuneOptions& options, const std::st
               {"warmup_s", o.warmup_s}, {"dt", c.train.dt}};
   if (!ts.kinds.empty()) {  // (absent for the paper's signal: older runs still resume)
     c.config["train_kinds"] = o.train_kinds;
-    c.config["objective"] = o.objective;
+    c.config["objective"] = detail::name_of(kKindObjectiveNames, o.objective);
   }
   const fs::path cfg = c.path("tune_config.json");
   if (!o.fresh && fs::exists(cfg) && fs::exists(c.path("cells.csv"))) {

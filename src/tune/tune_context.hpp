@@ -12,10 +12,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "phaselead/detail/enum_names.hpp"
 #include "phaselead/sim/tuning.hpp"
 #include "tune/tune.hpp"
 
 namespace phaselead::tools {
+
+/// --objective: with corpus kinds, the NC pooled per kind, then their mean or the worst kind.
+enum class KindObjective { mean, worst };
+inline constexpr detail::EnumNames<KindObjective, 2> kKindObjectiveNames{{
+    {KindObjective::mean, "mean"}, {KindObjective::worst, "worst"}}};
 
 struct TuneOptions {
   std::string out = "out/tune";
@@ -27,7 +33,7 @@ struct TuneOptions {
   double train_duration_s = 20.0, heldout_duration_s = 30.0, noise_m = 2e-4, warmup_s = 3.0, rate_hz = 1000.0;
   std::string train_csv, heldout_csv;
   std::string train_kinds, heldout_kinds;  ///< corpus kinds (comma list); empty: the paper's reaching signal
-  std::string objective = "mean";         ///< over kinds: mean | worst (with --train-kinds)
+  KindObjective objective = KindObjective::mean;  ///< over kinds (with --train-kinds)
   int threads = 2;
   std::string stages = "speed,grid,preset,curves,study";
   bool fresh = false, quick = false, no_delta = false, no_batch = false;
