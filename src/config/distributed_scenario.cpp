@@ -15,7 +15,7 @@ namespace phaselead::tools {
 
 sim::Scenario load_distributed_scenario(const DistributedOptions& o) {
   sim::Scenario s = sim::load_scenario(o.scenario, o.overrides());
-  if (s.mode != "bilateral") throw ToolError(o.scenario + ": the distributed processes run bilateral scenarios only");
+  if (s.mode != sim::ScenarioMode::bilateral) throw ToolError(o.scenario + ": the distributed processes run bilateral scenarios only");
   s.bilateral.validate();
   // The loop period is a whole number of microseconds (the session announces period_us), at
   // least 100 us: a 1 kHz-class loop, not a simulator step.

@@ -2,12 +2,10 @@
 
 namespace phaselead::tools {
 
-void read_operator_reaction(TomlReader& r, OperatorReactionParams& q, std::string& task) {
+void read_operator_reaction(TomlReader& r, OperatorReactionParams& q, OperatorTask& task) {
   OperatorModel model = q.enabled ? OperatorModel::reactive : OperatorModel::fixed;
   r.choice("model", kOperatorModelNames, model);
-  auto t = detail::value_named(kOperatorTaskNames, task).value_or(OperatorTask::point_to_point);
-  r.choice("task", kOperatorTaskNames, t);
-  task = detail::name_of(kOperatorTaskNames, t);
+  r.choice("task", kOperatorTaskNames, task);
   q.enabled = model == OperatorModel::reactive;
   r.number("contact_stiffness", q.contact_stiffness);
   r.number("contact_damping", q.contact_damping);

@@ -20,14 +20,14 @@ enum class OperatorModel { fixed, reactive };
 inline constexpr detail::EnumNames<OperatorModel, 2> kOperatorModelNames{{
     {OperatorModel::fixed, "fixed"}, {OperatorModel::reactive, "reactive"}}};
 
-/// [operator] task: the operator's intention (a label of the run; Scenario::operator_task).
+/// [operator] task: the operator's intention (Scenario::operator_task: a label of the run).
 enum class OperatorTask { point_to_point, tap, press_and_hold };
 inline constexpr detail::EnumNames<OperatorTask, 3> kOperatorTaskNames{{
     {OperatorTask::point_to_point, "point_to_point"}, {OperatorTask::tap, "tap"},
     {OperatorTask::press_and_hold, "press_and_hold"}}};
 
 /// Reads the keys above from the [operator] table through `r` (which the scenario reader also
-/// reads the arm's keys with); `task` receives the task name.
-void read_operator_reaction(TomlReader& r, OperatorReactionParams& q, std::string& task);
+/// reads the arm's keys with); `task` (its value on entry: the default) receives the task.
+void read_operator_reaction(TomlReader& r, OperatorReactionParams& q, OperatorTask& task);
 
 }  // namespace phaselead::tools

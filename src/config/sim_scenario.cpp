@@ -66,9 +66,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     r.text("name", s.name);
     r.text("description", s.description);
     r.text("paper_figure", s.paper_figure);
-    ScenarioMode mode = ScenarioMode::bilateral;
-    r.choice("mode", kScenarioModeNames, mode);
-    s.mode = detail::name_of(kScenarioModeNames, mode);
+    r.choice("mode", kScenarioModeNames, s.mode);
     r.number("duration_s", c.duration_s);
     r.number("dt", dt);
     r.number("seed", s.seed);
@@ -283,7 +281,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   // lag analysis (the stations check their own, larger, log rows before the handshake).
   check_memory_need(run_ticks(c.duration_s, dt), 3 * sizeof(double), fmt::format("{} [scenario]", path));
   try {
-    if (s.mode == "bilateral") c.validate();
+    if (s.mode == ScenarioMode::bilateral) c.validate();
     else {
       if (c.leader_station.predictor != CompensatorPredictor::rbmflc)
         throw std::invalid_argument("[compensator] predictor: the unilateral run compensates with the R-BMFLC only");

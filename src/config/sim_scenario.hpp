@@ -49,10 +49,11 @@
 #include "phaselead/sim/bilateral_sim.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/detail/enum_names.hpp"
+#include "config/operator_config.hpp"
 
 namespace phaselead::tools::sim {
 
-/// [scenario] mode: what phaselead-sim runs (Scenario::mode holds the name).
+/// [scenario] mode: what phaselead-sim runs.
 enum class ScenarioMode { bilateral, unilateral };
 inline constexpr detail::EnumNames<ScenarioMode, 2> kScenarioModeNames{{
     {ScenarioMode::bilateral, "bilateral"}, {ScenarioMode::unilateral, "unilateral"}}};
@@ -69,12 +70,12 @@ struct UnilateralConfig {
 
 struct Scenario {
   std::string path, base_dir, name, description, paper_figure;
-  std::string mode = "bilateral";  ///< a kScenarioModeNames name
+  ScenarioMode mode = ScenarioMode::bilateral;
   std::uint64_t seed = 1;
   double warmup_s = 3.0;
   bool paired_baseline = true;
   bool oracle = true;
-  std::string operator_task = "point_to_point";  ///< [operator] task, a kOperatorTaskNames name (a label)
+  OperatorTask operator_task = OperatorTask::point_to_point;  ///< [operator] task (a label of the run)
   BilateralSimConfig bilateral{};
   UnilateralConfig unilateral{};
   std::map<std::string, double> paper;  ///< [paper] numeric entries

@@ -25,7 +25,7 @@ int figure_number(const std::string& paper_figure) {
 
 std::vector<std::string> plot_run_args(const Scenario& s, const std::string& csv, const std::string& weights_csv,
                                        const std::string& json, const std::string& png) {
-  if (s.mode == "unilateral") return {"fig13", csv, "--weights", weights_csv, "-o", png};
+  if (s.mode == ScenarioMode::unilateral) return {"fig13", csv, "--weights", weights_csv, "-o", png};
   if (figure_number(s.paper_figure) == 18)
     return {"fig18", csv, "--switch-on", fmt::format("{}", s.bilateral.leader_station.switch_on_s), "--warmup",
             fmt::format("{}", s.warmup_s), "-o", png};
@@ -33,7 +33,7 @@ std::vector<std::string> plot_run_args(const Scenario& s, const std::string& csv
 }
 
 std::vector<std::string> plot_sweep_args(const Scenario& s, const std::string& sweep_json, const std::string& png) {
-  if (s.mode == "unilateral") return {figure_number(s.paper_figure) == 10 ? "fig10" : "fig14", sweep_json, "-o", png};
+  if (s.mode == ScenarioMode::unilateral) return {figure_number(s.paper_figure) == 10 ? "fig10" : "fig14", sweep_json, "-o", png};
   return {"fig19", sweep_json, "-o", png};
 }
 

@@ -338,18 +338,20 @@ json run_scenario(const Scenario& s, const RunOutputs& out) {
   j["file"] = s.path;
   j["description"] = s.description;
   j["paper_figure"] = s.paper_figure;
-  j["mode"] = s.mode;
+  j["mode"] = detail::name_of(kScenarioModeNames, s.mode);
   j["seed"] = s.seed;
-  if (s.mode == "bilateral") {
+  if (s.mode == ScenarioMode::bilateral) {
     const auto& o = s.bilateral.op;
-    j["operator"] = {{"task", s.operator_task}, {"model", o.reaction.enabled ? "reactive" : "fixed"},
+    j["operator"] = {{"task", detail::name_of(kOperatorTaskNames, s.operator_task)},
+                     {"model", detail::name_of(kOperatorModelNames,
+                                               o.reaction.enabled ? OperatorModel::reactive : OperatorModel::fixed)},
                      {"stiffness", o.stiffness}, {"damping", o.damping}, {"mass", o.mass}, {"eop", o.eop}};
     if (o.reaction.enabled)
       j["operator"]["reaction"] = {{"contact_stiffness", o.reaction.contact_stiffness},
                                    {"contact_damping", o.reaction.contact_damping},
                                    {"reaction_s", o.reaction.reaction_s}, {"force_gain", o.reaction.force_gain}};
   }
-  if (s.mode == "bilateral") {
+  if (s.mode == ScenarioMode::bilateral) {
     const auto& c = s.bilateral;
     j["compensator"] = {{"mode", to_string(c.leader_station.mode)},
                         {"predictor", to_string(c.leader_station.predictor)},

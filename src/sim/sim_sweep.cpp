@@ -79,7 +79,7 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
   out["base_seed"] = base_seed;
   out["overrides"] = overrides;
   json rows = json::array();
-  std::string mode;
+  ScenarioMode mode = ScenarioMode::bilateral;
   double wall_total = 0, sim_total = 0;
   Progress bar(fmt::format("{} x {} seed(s)", points.size(), seeds), static_cast<std::int64_t>(points.size()) * seeds,
                progress);
@@ -98,7 +98,7 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
       auto g = [](const json& x) { return x.is_number() ? x.get<double>() : nan(); };
       wall_total += g(r["timing"]["wall_s"]);
       sim_total += g(r["timing"]["simulated_s"]);
-      if (s.mode == "unilateral") {
+      if (s.mode == ScenarioMode::unilateral) {
         st["nrmse"].add(g(r["nrmse"]));
       } else {
         st["force_error_pct"].add(g(r["change_pct"]["force_error"]));
@@ -172,7 +172,7 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
     }
     rows.push_back(row);
   }
-  out["mode"] = mode;
+  out["mode"] = detail::name_of(kScenarioModeNames, mode);
   out["rows"] = rows;
   out["timing"] = {{"wall_s", wall_total}, {"simulated_s", sim_total}};
   return out;
@@ -180,7 +180,7 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
 
 std::string format_sweep_table(const json& sw) {
   std::string o;
-  const bool uni = sw["mode"] == "unilateral";
+  const bool uni = sw["mode"] == detail::name_of(kScenarioModeNames, ScenarioMode::unilateral);
   std::vector<std::string> cols = uni ? std::vector<std::string>{"nrmse"}
                                       : std::vector<std::string>{"paired_force_error_pct", "paired_activation_pct",
                                                                  "oracle_force_error_pct", "oracle_activation_pct",

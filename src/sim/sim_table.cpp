@@ -22,7 +22,7 @@ std::string format_table(const Scenario& s, const json& j) {
   o += fmt::format("{} ({}), seed {}\n", s.name, s.paper_figure.empty() ? "no paper figure" : s.paper_figure, s.seed);
   o += fmt::format("  {:<44} {:>10} {:>10}\n", "metric", "paper", "ours");
   const json& r = j["results"];
-  if (s.mode == "unilateral") {
+  if (s.mode == ScenarioMode::unilateral) {
     row("NRMSE (compensated / delayed)", "nrmse", get(r["nrmse"]));
   } else {
     row("force error index change % (before->after)", "force_error_pct", get(r["change_pct"]["force_error"]));

@@ -42,7 +42,7 @@ Score score(const std::string& scenario, const std::vector<std::string>& overrid
     ov.push_back(fmt::format("analysis.oracle={}", oracle ? "true" : "false"));
     ov.push_back(fmt::format("scenario.seed={}", seed));
     const sim::Scenario sc = sim::load_scenario(scenario, ov);
-    if (sc.mode != "bilateral") throw ToolError("tune-bilateral: the scenario must be bilateral");
+    if (sc.mode != sim::ScenarioMode::bilateral) throw ToolError("tune-bilateral: the scenario must be bilateral");
     const json j = sim::run_scenario(sc);
     const json& r = j["results"];
     if (!r.contains("paired")) throw ToolError("tune-bilateral: the scenario has no paired baseline (switch_on_s?)");
@@ -93,7 +93,7 @@ json run(const Options& o) {
       if (s == h) throw ToolError(fmt::format("tune-bilateral: seed {} is both training and held-out", s));
   {  // fail here with a clear message, not inside the optimiser
     const sim::Scenario sc = sim::load_scenario(o.scenario, o.base_overrides);
-    if (sc.mode != "bilateral") throw ToolError("tune-bilateral: the scenario must be bilateral");
+    if (sc.mode != sim::ScenarioMode::bilateral) throw ToolError("tune-bilateral: the scenario must be bilateral");
     const auto& ls = sc.bilateral.leader_station;
     if (ls.mode == CompensatorMode::none || !(ls.switch_on_s < sc.bilateral.duration_s))
       throw ToolError("tune-bilateral: the scenario needs a compensator that switches on during the run");
