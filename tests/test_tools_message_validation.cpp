@@ -150,6 +150,88 @@ TEST(MessageValidation, Weights) {
   EXPECT_EQ(decode_validate(b.data(), static_cast<int>(b.size()), 10, params(), st, out), Reject::non_finite);
 }
 
+// The receiver bounds the counts in the raw bytes before decoding, at offsets read off the LCM
+// types (lcm_count_offsets). Each type encoded with header values whose every byte differs from
+// the counts': the big-endian int32 at each offset is that count, so an offset off by even one
+// byte (or pointing into a header field) reads something else.
+namespace {
+std::int32_t be32_at(const std::vector<std::uint8_t>& b, int at) {
+  EXPECT_GE(at, 8);  // after the fingerprint
+  EXPECT_LE(at + 4, static_cast<int>(b.size()));
+  return static_cast<std::int32_t>((std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
+                                   (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]});
+}
+template <class L>
+void set_header(L& m) {
+  m.utime = 0x5152535455565758;
+  m.seq = 0x6162636465666768;
+  m.config_hash = 0x7172737475767778;
+  m.tick = 0x4142434445464748;
+  m.instance_id = 0x3132333435363738;
+  m.key_id = 0x21222324;
+}
+}  // namespace
+
+TEST(MessageValidation, CountOffsetsAreWhereEachEncodingHasItsCounts) {
+  phaselead_lcm::lcmt_leader_state s{};
+  set_header(s);
+  s.num_dof = 3;
+  s.position = {0.1, 0.2, 0.3};
+  s.velocity = {0.0, 0.0, 0.0};
+  EXPECT_EQ(be32_at(encode(s), lcm_count_offsets<LeaderState>().num_dof), 3);
+  EXPECT_EQ(lcm_count_offsets<LeaderState>().num_weights, -1);
+
+  phaselead_lcm::lcmt_follower_force f{};
+  set_header(f);
+  f.num_dof = 2;
+  f.force = {1.0, 2.0};
+  f.position = {0.0, 0.0};
+  EXPECT_EQ(be32_at(encode(f), lcm_count_offsets<FollowerForce>().num_dof), 2);
+  EXPECT_EQ(lcm_count_offsets<FollowerForce>().num_weights, -1);
+
+  phaselead_lcm::lcmt_follower_weights w{};
+  set_header(w);
+  w.num_dof = 2;
+  w.num_weights = 5;
+  w.weights = {{1, 2, 3, 4, 5}, {1, 2, 3, 4, 5}};
+  w.force = {0.0, 0.0};
+  const auto bw = encode(w);
+  EXPECT_EQ(be32_at(bw, lcm_count_offsets<FollowerWeights>().num_dof), 2);
+  EXPECT_EQ(be32_at(bw, lcm_count_offsets<FollowerWeights>().num_weights), 5);
+}
+
+// A count patched at its offset is what the receiver sees and bounds: a huge or negative num_dof
+// (or num_weights) is rejected as wrong_size before the decoder would size its arrays by it.
+TEST(MessageValidation, CountsPatchedAtTheirOffsetsAreBoundedBeforeDecoding) {
+  auto patch = [](std::vector<std::uint8_t> b, int at, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) b[static_cast<std::size_t>(at + i)] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+    return b;
+  };
+  const auto b = encode(good_state(0, 900'000));
+  const int dof_at = lcm_count_offsets<LeaderState>().num_dof;
+  for (std::uint32_t bad : {0x7fffffffu, 0xffffffffu, 0u}) {
+    SequenceTracker st;
+    WireLeaderState out;
+    const auto p = patch(b, dof_at, bad);
+    const phaselead::testing::AllocationCounter allocations;
+    EXPECT_EQ(decode_validate(p.data(), static_cast<int>(p.size()), 1'000'000, params(), st, out), Reject::wrong_size)
+        << bad;
+    EXPECT_EQ(allocations.count(), 0) << "decoded a message claiming num_dof " << bad;
+  }
+  phaselead_lcm::lcmt_follower_weights w{};
+  w.config_hash = kHash;
+  w.num_dof = 1;
+  w.num_weights = 5;
+  w.weights = {{1, 2, 3, 4, 5}};
+  w.force = {0.0};
+  const auto bw = encode(w);
+  SequenceTracker st;
+  WireFollowerWeights out;
+  ASSERT_EQ(decode_validate(bw.data(), static_cast<int>(bw.size()), 10, params(), st, out), Reject::accepted);
+  const auto huge = patch(bw, lcm_count_offsets<FollowerWeights>().num_weights, 0x7fffffffu);
+  EXPECT_EQ(decode_validate(huge.data(), static_cast<int>(huge.size()), 10, params(), st, out), Reject::wrong_size);
+}
+
 // End to end through the comm thread (memq:// = in-process LCM): only valid messages reach the
 // SPSC queue; every rejection is counted under its reason.
 TEST(LcmComm, RejectsBadMessagesEndToEnd) {

@@ -4,8 +4,12 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <memory>
+#include <stdexcept>
 #include <type_traits>
 #include <vector>
+
+#include "transport/lcm_conversion.hpp"
 
 namespace phaselead::tools {
 
@@ -61,32 +65,58 @@ Reject values(const std::vector<double>& v, double limit) {
 // The LCM-generated decoders resize their arrays to the count fields before they check the
 // buffer length: a 60-byte packet claiming num_dof = 2^31 - 1 would allocate tens of GB, and a
 // negative count throws std::length_error on the comm thread (found by fuzz/fuzz_message_decode).
-// So the counts are read from the raw big-endian bytes and bounded before decoding.
-constexpr int kNumDofOffset = 8 + 5 * 8;  // fingerprint, utime, seq, config_hash, tick, instance_id
+// So the counts are read from the raw big-endian bytes and bounded before decoding, at the
+// offsets lcm_count_offsets<Msg>() finds in the generated type.
 std::int32_t be32(const unsigned char* p) noexcept {
   return static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
                                    (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
 }
-Reject bounded_counts(const void* data, int size, bool has_weights, std::int64_t fingerprint) noexcept {
-  const int need = kNumDofOffset + (has_weights ? 8 : 4);
+
+// The encoding of a Msg whose num_dof (weights_count: num_weights) is n, every other count 1 and
+// every other field its default (the LCM-only fields zero).
+template <class Msg>
+std::vector<unsigned char> encoding_with_count(bool weights_count, int n) {
+  const auto w = std::make_unique<Wire<Msg>>();  // (the weights message is large)
+  w->msg.num_dof = weights_count ? 1 : n;
+  if constexpr (requires { w->msg.num_weights; }) w->msg.num_weights = weights_count ? n : 1;
+  LcmTypeOf<Msg> m{};
+  to_lcm(*w, 0, m);
+  std::vector<unsigned char> b(static_cast<std::size_t>(m.getEncodedSize()));
+  if (m.encode(b.data(), 0, static_cast<int>(b.size())) != static_cast<int>(b.size()))
+    throw std::logic_error("lcm_count_offsets: the probe message does not encode");
+  return b;
+}
+
+// Two encodings that differ only in one count (1 vs 2) first differ in that big-endian int32's
+// last byte: every field before it encodes the same.
+template <class Msg>
+int count_offset(bool weights_count) {
+  const auto one = encoding_with_count<Msg>(weights_count, 1), two = encoding_with_count<Msg>(weights_count, 2);
+  const auto first_difference = std::mismatch(one.begin(), one.end(), two.begin()).first - one.begin();
+  return static_cast<int>(first_difference) - 3;
+}
+
+template <class Msg>
+Reject bounded_counts(const void* data, int size) {
+  const LcmCountOffsets& at = lcm_count_offsets<Msg>();
+  const int need = std::max(at.num_dof, at.num_weights) + 4;
   if (!data || size < need) return Reject::decode_failed;
   const auto* b = static_cast<const unsigned char*>(data);
   std::uint64_t fp = 0;
   for (int i = 0; i < 8; ++i) fp = (fp << 8) | b[i];
-  if (static_cast<std::int64_t>(fp) != fingerprint) return Reject::decode_failed;  // another type
-  const std::int32_t dof = be32(b + kNumDofOffset);
+  if (static_cast<std::int64_t>(fp) != LcmTypeOf<Msg>::getHash()) return Reject::decode_failed;  // another type
+  const std::int32_t dof = be32(b + at.num_dof);
   if (dof < 1 || dof > kMsgMaxDof) return Reject::wrong_size;
-  if (has_weights) {
-    const std::int32_t w = be32(b + kNumDofOffset + 4);
+  if (at.num_weights >= 0) {
+    const std::int32_t w = be32(b + at.num_weights);
     if (w < 1 || w > kMsgMaxWeights) return Reject::wrong_size;
   }
   return Reject::accepted;
 }
 
-template <class L>
-Reject decode(const void* data, int size, L& m) {
-  constexpr bool kWeights = requires { m.num_weights; };
-  if (const Reject r = bounded_counts(data, size, kWeights, L::getHash()); r != Reject::accepted) return r;
+template <class Msg>
+Reject decode(const void* data, int size, LcmTypeOf<Msg>& m) {
+  if (const Reject r = bounded_counts<Msg>(data, size); r != Reject::accepted) return r;
   const int used = m.decode(data, 0, size);
   if (used < 0) return Reject::decode_failed;
   if (used != size) return Reject::wrong_size;
@@ -122,7 +152,7 @@ template <class Msg>
 Reject decode_validate_message(const void* data, int size, std::int64_t now_us, const ValidationParams& p,
                                SequenceTracker& seq, Wire<Msg>& out) {
   LcmTypeOf<Msg> m;
-  PHASELEAD_CHECK(decode(data, size, m));
+  PHASELEAD_CHECK(decode<Msg>(data, size, m));
   PHASELEAD_CHECK(header_checks(m, now_us, p));
   PHASELEAD_CHECK(bounded_values<Msg>(m, p));
   PHASELEAD_CHECK(seq.check(m.instance_id, m.seq, m.utime));
@@ -131,6 +161,20 @@ Reject decode_validate_message(const void* data, int size, std::int64_t now_us, 
 }
 
 }  // namespace
+
+template <class Msg>
+const LcmCountOffsets& lcm_count_offsets() {
+  static const LcmCountOffsets offsets = [] {
+    LcmCountOffsets o;
+    o.num_dof = count_offset<Msg>(false);
+    if constexpr (requires(Msg m) { m.num_weights; }) o.num_weights = count_offset<Msg>(true);
+    return o;
+  }();
+  return offsets;
+}
+template const LcmCountOffsets& lcm_count_offsets<LeaderState>();
+template const LcmCountOffsets& lcm_count_offsets<FollowerForce>();
+template const LcmCountOffsets& lcm_count_offsets<FollowerWeights>();
 
 double limit_of(MessageQuantity q, const ValidationParams& p) noexcept {
   switch (q) {

@@ -135,6 +135,17 @@ class SequenceTracker {
 /// |value| bound of a message field's quantity (0 for quantities that are not bounded values).
 double limit_of(MessageQuantity q, const ValidationParams& p) noexcept;
 
+/// Where the count fields stand in the LCM encoding of Msg's type: byte offsets from the start of
+/// the buffer (the 8-byte fingerprint included) of num_dof and of num_weights (-1: the type has
+/// none). Read off the generated type itself (message_validation.cpp), so a field added before
+/// the counts moves them; the receiver bounds the counts there before decoding.
+struct LcmCountOffsets {
+  int num_dof = -1;
+  int num_weights = -1;
+};
+template <class Msg>
+const LcmCountOffsets& lcm_count_offsets();
+
 /// Decodes and validates one received buffer. `now_us` is the receiver's shared-clock time.
 /// On success fills `out` (with receive_utime = now_us) and returns Reject::accepted.
 /// The bounded values are the message's per-DOF and weight fields (message_fields<Msg>), each
