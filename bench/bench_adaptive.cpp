@@ -1,6 +1,7 @@
 // Benchmarks of the shipped default compensator (issue 9): the whole one-port tick (receive +
 // output, whole bank, AdaptiveParams::defaults()), each bank member alone, the start-up transient
-// tick, and the paper method's one-port tick at its shipped default (RbmflcParams{}).
+// tick, the paper method's one-port tick at its shipped default (RbmflcParams{}), and the adaptive
+// two-port's halves: the follower's update (bank + scoring + collapse), the leader's regeneration.
 // Each reports allocs/iter from the malloc-counting hook (must be 0).
 // Run: build/bench/bench_adaptive --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -10,6 +11,7 @@
 
 #include "alloc_counter.hpp"
 #include "phaselead/compensation/adaptive_compensator.hpp"
+#include "phaselead/compensation/adaptive_two_port.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/sim/signal_corpus.hpp"
 
@@ -144,5 +146,49 @@ void BM_BankPredict(benchmark::State& state) {
   report_allocs(state, allocs.count());
 }
 BENCHMARK(BM_BankPredict);
+
+// Adaptive two-port, follower side: one source sample (score, update, predict at D̂, collapse).
+void BM_TwoPortSourceUpdate(benchmark::State& state) {
+  AdaptiveTwoPortSource<double, 1> src(AdaptiveParams::defaults(kDt), kDelay);
+  const auto& y = corpus_signal();
+  Eigen::Matrix<double, 1, 1> in;
+  std::int64_t n = 0;
+  for (; n < 60000; ++n) {
+    in[0] = y[static_cast<std::size_t>(n)];
+    src.update(in, static_cast<double>(n) * kDt);
+  }
+  phaselead::testing::AllocationCounter allocs;
+  for (auto _ : state) {
+    in[0] = y[static_cast<std::size_t>(n) % y.size()];
+    src.update(in, static_cast<double>(n) * kDt);
+    ++n;
+    benchmark::DoNotOptimize(src.coefficients().data());
+  }
+  report_allocs(state, allocs.count());
+  state.counters["numbers/dof"] = src.layout().size;
+}
+BENCHMARK(BM_TwoPortSourceUpdate);
+
+// Adaptive two-port, leader side: one tick's receive + output of the mixture.
+void BM_TwoPortRegeneratorTick(benchmark::State& state) {
+  const AdaptiveParams a = AdaptiveParams::defaults(kDt);
+  AdaptiveTwoPortSource<double, 1> src(a, kDelay);
+  AdaptiveTwoPortRegenerator<double, 1> regen(a);
+  Eigen::Matrix<double, 1, 1> in, out;
+  for (std::int64_t n = 0; n < 3000; ++n) {
+    in[0] = corpus_signal()[static_cast<std::size_t>(n)];
+    src.update(in, static_cast<double>(n) * kDt);
+  }
+  double t = 3.0;
+  phaselead::testing::AllocationCounter allocs;
+  for (auto _ : state) {
+    regen.receive(src.coefficients(), t - kDelay);
+    regen.output(t, out);
+    t += 1e-3;
+    benchmark::DoNotOptimize(out.data());
+  }
+  report_allocs(state, allocs.count());
+}
+BENCHMARK(BM_TwoPortRegeneratorTick);
 
 }  // namespace

@@ -111,8 +111,10 @@ TEST(AdaptiveLeader, StationOutputLimitsReachEveryMember) {
 
 TEST(AdaptiveLeader, ValidationNamesTheProblem) {
   LeaderStationParams p = adaptive_leader();
-  p.mode = CompensatorMode::two_port;
-  EXPECT_THROW_MESSAGE((LeaderStation<double, 1>{p}), std::invalid_argument, "one-port only");
+  p.mode = CompensatorMode::two_port;  // the adaptive two-port regenerates the follower's mixture
+  LeaderStation<double, 1> two(p);
+  EXPECT_EQ(two.adaptive(), nullptr);
+  EXPECT_NE(two.adaptive_regenerator(), nullptr);
   p = adaptive_leader();
   p.adaptive = AdaptiveParams::defaults(2e-3);
   EXPECT_THROW_MESSAGE((LeaderStation<double, 1>{p}), std::invalid_argument, "sample period must equal dt");

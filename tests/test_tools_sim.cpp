@@ -70,8 +70,20 @@ TEST(ToolsSim, CompensatorPredictorKey) {
   EXPECT_DOUBLE_EQ(a.bilateral.leader_station.adaptive.mixer.sample_dt, 0.002);
   EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_one_port.toml"), {"compensator.predictor=kalman"}),
                        ToolError, "rbmflc");
-  EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_two_port.toml"), {"compensator.predictor=adaptive"}),
-                       ToolError, "one-port only");
+  // Two-port: the follower runs the leader's bank, scored at the follower -> leader mean delay
+  // (triangular 60-100 ms: 80 ms) unless scoring_delay_ms says otherwise.
+  const Scenario t = load_scenario(scen("fig19_triangular_two_port.toml"), {"compensator.predictor=adaptive"});
+  EXPECT_EQ(t.bilateral.follower_station.predictor, CompensatorPredictor::adaptive);
+  EXPECT_DOUBLE_EQ(t.bilateral.follower_station.scoring_delay_s, 0.08);
+  EXPECT_EQ(t.bilateral.follower_station.adaptive.bank.size(), t.bilateral.leader_station.adaptive.bank.size());
+  const Scenario t2 = load_scenario(scen("fig19_triangular_two_port.toml"),
+                                    {"compensator.predictor=adaptive", "compensator.scoring_delay_ms=100",
+                                     "compensator.output_min=0"});
+  EXPECT_DOUBLE_EQ(t2.bilateral.follower_station.scoring_delay_s, 0.1);
+  EXPECT_DOUBLE_EQ(t2.bilateral.follower_station.adaptive.limits.min, 0.0) << "the follower scores within the leader's limits";
+  EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_two_port.toml"),
+                                     {"compensator.predictor=adaptive", "compensator.scoring_delay_ms=3000"}),
+                       ToolError, "scoring_delay_ms");
   EXPECT_THROW_MESSAGE(load_scenario(scen("unilateral_position.toml"), {"compensator.predictor=adaptive"}), ToolError,
                        "R-BMFLC only");
   bool listed = false;

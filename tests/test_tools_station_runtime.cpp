@@ -58,7 +58,7 @@ void run_loop_without_allocation(const char* file, const char* extra = nullptr) 
   std::atomic<bool> stop{false}, started{false};
   // Feeder: plays the netshim, delivering a follower message and a leader state every ms.
   std::thread feeder([&] {
-    const int nw = cfg.leader_station.compensator.rbmflc.grid.kernel_size();
+    const int nw = two_port_weights_per_dof(cfg.leader_station);
     for (int k = 0; k < kTicks && !stop; ++k) {
       sleep_until_ns((epoch + k * 1000) * 1000);
       phaselead_lcm::lcmt_leader_state s;
@@ -138,6 +138,9 @@ TEST(StationRuntime, AdaptiveOnePortLoopBodyDoesNotAllocate) {
   run_loop_without_allocation("fig19_triangular_one_port.toml", "compensator.predictor=adaptive");
 }
 TEST(StationRuntime, TwoPortLoopBodyDoesNotAllocate) { run_loop_without_allocation("fig19_triangular_two_port.toml"); }
+TEST(StationRuntime, AdaptiveTwoPortLoopBodyDoesNotAllocate) {
+  run_loop_without_allocation("fig19_triangular_two_port.toml", "compensator.predictor=adaptive");
+}
 
 // Fed exactly the simulator's deliveries (messages sent at tick k with the sim's delays arrive
 // at the first tick >= t_s + delay), the two runtimes reproduce BilateralSim bit for bit: the
@@ -299,4 +302,11 @@ TEST(StationRuntime, ReproducesTheSimulatorReactiveTwoPort) {
   const Equivalence e = runtimes_beside_simulator("fig19_reactive_two_port.toml");
   expect_equivalent(e, true);
   EXPECT_GT(e.reaction_ticks, 100) << "the operator's arm reacted to the felt contact";
+}
+
+TEST(StationRuntime, ReproducesTheSimulatorAdaptiveTwoPort) {
+  const Equivalence e = runtimes_beside_simulator("fig19_triangular_two_port.toml", "compensator.predictor=adaptive");
+  EXPECT_GT(e.ticks, 1000);
+  EXPECT_GT(e.weights_messages, e.ticks / 2) << "the follower sends the mixture";
+  EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
 }

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", o.output, "output CSV (optional)");
   app.add_option("--delay-ms", o.delay_ms, "one-way delay [ms], rounded to whole samples")->check(finite_in(0, 10000));
   tools::add_choice(app, "--mode", o.mode, tools::kOfflineModeNames,
-                    "one-port (decompose at the receiver) | two-port (weights sent)");
+                    "one-port (decompose at the receiver) | two-port (weights, or the adaptive mixture, sent)");
   tools::add_choice(app, "--predictor", o.predictor, tools::kOfflinePredictorNames,
                     "adaptive (default: the self-adapting bank) | rbmflc (the paper's method, --preset) | none | linear | "
                     "kalman | lms");

@@ -20,6 +20,8 @@
 #include "phaselead/compensation/predictor_bank.hpp"
 #include "phaselead/compensation/realised_error_mixer.hpp"
 #include "phaselead/compensation/adaptive_compensator.hpp"
+#include "phaselead/compensation/adaptive_two_port.hpp"
+#include "phaselead/compensation/mixture_layout.hpp"
 
 #include "phaselead/passivity/passivity_common.hpp"
 #include "phaselead/passivity/tdpa.hpp"

@@ -130,7 +130,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   CompensatorParams comp = preset("default", dt);
   if (auto* rb = sub(root, "rbmflc")) apply_rbmflc_table(*rb, comp, dt, path);
   CompensatorMode cmode = CompensatorMode::one_port;
-  double switch_on = 0.0;
+  double switch_on = 0.0, scoring_ms = -1.0;  // scoring_ms < 0: the profile's mean (below)
   {
     TomlReader r(sub(root, "compensator"), where("compensator"), "compensator");
     r.choice("mode", kCompensatorModeNames, cmode);
@@ -141,6 +141,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     r.choice("delay_estimate", kDelayEstimateNames, comp.delay);
     double cfg_ms = 0.0;
     r.number("configured_delay_ms", cfg_ms);
+    r.number("scoring_delay_ms", scoring_ms);
     r.number("output_min", c.leader_station.output_min);
     r.number("output_max", c.leader_station.output_max);
     r.finish();
@@ -153,6 +154,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   c.leader_station.switch_on_s = switch_on;
   c.follower_station.rbmflc = comp.rbmflc;
   c.follower_station.decimation = comp.decimation;
+  // The adaptive two-port: the follower runs the leader's bank within the leader's output limits.
+  c.follower_station.predictor = c.leader_station.predictor;
+  c.follower_station.adaptive = c.leader_station.adaptive;
+  c.follower_station.adaptive.limits = {std::max(c.leader_station.adaptive.limits.min, c.leader_station.output_min),
+                                        std::min(c.leader_station.adaptive.limits.max, c.leader_station.output_max)};
   {
     TomlReader r(sub(root, "stabilizer"), where("stabilizer"), "stabilizer");
     auto& m = c.leader_station.mtdpc;
@@ -207,6 +213,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   };
   c.follower_station.expected_delay_s = std::max(c.follower_station.expected_delay_s, nominal(l2f));
   c.leader_station.expected_delay_s = nominal(f2l);
+  // The adaptive two-port scores its members at the follower -> leader profile's mean delay
+  // (constant: the delay; triangular: (min + max) / 2; trace: 0.1 s) unless scoring_delay_ms says.
+  const double mean_f2l = f2l.profile == DelayProfile::constant     ? 1e-3 * f2l.constant_ms
+                         : f2l.profile == DelayProfile::triangular ? 0.5e-3 * (f2l.tri_min_ms + f2l.tri_max_ms)
+                                                                   : 0.1;
+  c.follower_station.scoring_delay_s = scoring_ms >= 0.0 ? 1e-3 * scoring_ms : mean_f2l;
   {
     TomlReader r(sub(root, "leader"), where("leader"), "leader");
     auto& l = c.leader_station;

@@ -15,10 +15,13 @@
 //   [environment]  position, stiffness, damping
 //   [rbmflc]       decomposer parameters (config/params_io.hpp format)
 //   [compensator]  mode = "none" | "one_port" | "two_port", predictor = "rbmflc" | "adaptive"
-//                  (one-port force predictor: the paper's R-BMFLC from [rbmflc], or the adaptive bank
-//                  AdaptiveParams::defaults; default rbmflc), xi, switch_on_s,
+//                  (force predictor: the paper's R-BMFLC from [rbmflc], or the adaptive bank
+//                  AdaptiveParams::defaults, at the leader (one-port) or the follower (two-port);
+//                  default rbmflc), xi, switch_on_s,
 //                  delay_estimate = "measured" | "filtered" | "configured", configured_delay_ms,
-//                  output_min, output_max (N; limits on the compensator output, default none)
+//                  output_min, output_max (N; limits on the compensator output, default none),
+//                  scoring_delay_ms (adaptive two-port: the delay the follower scores the bank at;
+//                  default the follower -> leader profile's mean)
 //   [stabilizer]   enabled, xi_h (default: operator eop), xi_r, forgetting, window_s, lop0,
 //                  alpha_max, epsilon
 //   [follower]     kp, kd, c5, expected_delay_ms, stale_timeout_ms

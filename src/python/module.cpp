@@ -196,7 +196,7 @@ void register_offline(py::module_& m) {
         R"(Offline delay compensation of a uniformly sampled signal, phaselead-compensate's definition.
 
 t, y: 1-D arrays (t uniform, increasing); delay_s: one-way delay, rounded to whole samples.
-mode: "one-port" | "two-port" (R-BMFLC only); predictor: "adaptive" (default: the self-adapting
+mode: "one-port" | "two-port" (the adaptive bank or the R-BMFLC at the source); predictor: "adaptive" (default: the self-adapting
 bank) | "rbmflc" (the paper's method) | "none" | "linear" | "kalman" | "lms" | "member:<index>" (one
 member of the adaptive bank). output_min / output_max: physical output limits. params: an [rbmflc] TOML file (e.g. from phaselead-tune). Further keywords:
 the [rbmflc] keys of the parameter files (preset, f_min, f_max, df, lambda or lambda_, alpha,

@@ -14,7 +14,8 @@ namespace phaselead::tools {
 std::string label(const OfflineRun& r) {
   if (r.member >= 0) return "member:" + std::to_string(r.member);
   std::string l = detail::name_of(kOfflinePredictorNames, r.predictor);
-  if (r.predictor == OfflinePredictor::rbmflc) l += std::string(" ") + detail::name_of(kOfflineModeNames, r.mode);
+  if (r.predictor == OfflinePredictor::rbmflc || r.mode == CompensatorMode::two_port)
+    l += std::string(" ") + detail::name_of(kOfflineModeNames, r.mode);
   return l;
 }
 
@@ -89,9 +90,9 @@ void prepare_baselines(CompensateOptions& o, const CompensatorParams& p) {
   } catch (const std::invalid_argument& e) {
     throw ToolError(std::string("--output-min/--output-max: ") + e.what());
   }
-  if (o.predictor == OfflinePredictor::adaptive && o.mode == CompensatorMode::two_port)
-    throw ToolError("--mode two-port needs --predictor rbmflc (the adaptive two-port is not implemented; see README)");
   if (o.explain && o.predictor != OfflinePredictor::adaptive) throw ToolError("--explain needs --predictor adaptive");
+  if (o.explain && o.mode == CompensatorMode::two_port)
+    throw ToolError("--explain shows the one-port mixture: drop --mode two-port");
 }
 
 AdaptiveParams adaptive_compensate_params(const CompensateOptions& o, double dt) {
@@ -164,6 +165,10 @@ OfflineResult run_offline_predictor(const OfflineRun& run, const CompensateOptio
   if (run.predictor == OfflinePredictor::adaptive || run.member >= 0) {
     AdaptiveParams a = adaptive_compensate_params(o, dt);
     if (run.member >= 0) a.bank = a.bank.only(run.member);
+    if (run.mode == CompensatorMode::two_port) {
+      if (d * dt > a.mixer.max_delay_s) throw ToolError("--mode two-port with the adaptive bank: delay above the mixer's 2 s");
+      return run_adaptive_two_port_offline(a, t, y, d);
+    }
     AdaptiveCompensator<double> c(a);
     return run_one_port_offline(c, t, y, d);
   }

@@ -41,7 +41,7 @@ struct OfflineRun {
   int member = -1;
 };
 
-/// The run's row label: the predictor's name, with the mode for R-BMFLC ("rbmflc two-port").
+/// The run's row label: the predictor's name, with the mode for R-BMFLC and for any two-port run ("rbmflc two-port", "adaptive two-port").
 std::string label(const OfflineRun& r);
 
 /// A run named as phaselead-compensate and the Python module name it: a predictor name or
@@ -50,7 +50,7 @@ OfflineRun offline_run_named(const std::string& predictor, const std::string& mo
 
 struct CompensateOptions {
   std::string input, output;        ///< CSV paths (the tool's command line)
-  CompensatorMode mode = CompensatorMode::one_port;       ///< kOfflineModeNames (two-port: R-BMFLC only)
+  CompensatorMode mode = CompensatorMode::one_port;       ///< kOfflineModeNames (two-port: R-BMFLC, or the adaptive bank at the source)
   OfflinePredictor predictor = OfflinePredictor::adaptive;  ///< kOfflinePredictorNames
   std::string preset = "default", params, update;
   double delay_ms = 100.0, warmup_s = 3.0;

@@ -335,9 +335,7 @@ ValidationParams validation_for(const BilateralSimConfig& c, std::int64_t hash) 
   vp.max_abs_position_m = 2.0;
   vp.max_abs_velocity_mps = 20.0;
   vp.max_abs_force_n = 10.0 * std::max(c.leader.force_max, c.follower.force_max) + 1000.0;
-  vp.num_weights = c.leader_station.mode == CompensatorMode::two_port
-                       ? static_cast<int>(c.leader_station.compensator.rbmflc.grid.kernel_size())
-                       : 0;
+  vp.num_weights = two_port_weights_per_dof(c.leader_station);
   return vp;
 }
 

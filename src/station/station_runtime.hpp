@@ -49,7 +49,7 @@ class LeaderRuntime : public SideRuntime<Dof, Side, LeaderLogRow> {
     this->comm_ = &comm;
     comm.subscribe(comm.channel("FOLLOWER_FORCE_DELAYED"), vp, *in_force_, follower);
     ValidationParams vw = vp;
-    vw.num_weights = two_port() ? this->c_.leader_station.compensator.rbmflc.grid.kernel_size() : 0;
+    vw.num_weights = two_port_weights_per_dof(this->c_.leader_station);
     comm.subscribe(comm.channel("FOLLOWER_WEIGHTS_DELAYED"), vw, *in_weights_, follower);
     comm.add_outbound<phaselead_lcm::lcmt_leader_state>(comm.channel("LEADER_STATE"), config_hash, *out_);
   }

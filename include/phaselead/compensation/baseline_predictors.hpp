@@ -67,6 +67,9 @@ class LinearExtrapolation {
   void output(double t, Eigen::MatrixBase<D>& out) const noexcept {
     out = y_ + v_ * Scalar(p_.xi * (t - ts_));
   }
+  [[nodiscard]] const Sample& last() const noexcept { return y_; }
+  [[nodiscard]] const Sample& velocity() const noexcept { return v_; }  ///< low-passed v̂
+  [[nodiscard]] const LinearExtrapolationParams& params() const noexcept { return p_; }
 
  private:
   LinearExtrapolationParams p_;
@@ -140,6 +143,9 @@ class KalmanPredictor {
     for (int j = 0; j < dof_; ++j)
       out[j] = static_cast<Scalar>(x_(0, j) + x_(1, j) * tau + 0.5 * x_(2, j) * tau * tau);
   }
+  /// Filtered [p, v, a] per DOF (column j).
+  [[nodiscard]] const State& state() const noexcept { return x_; }
+  [[nodiscard]] const KalmanPredictorParams& params() const noexcept { return p_; }
 
  private:
   KalmanPredictorParams p_;

@@ -4,7 +4,8 @@
 //   delayed:   y_d[n] = y[n−D]  (y[0] for n < D)
 //   one-port:  at step n ≥ D update on (y[n−D], t[n−D]), output Wᵀ X(t[n−D] + ξ(t[n] − t[n−D]))
 //   two-port:  update on (y[n], t[n]) at every step n; at n ≥ D output the weights of step n−D
-//              against X(t[n−D] + ξ(t[n] − t[n−D]))
+//              against X(t[n−D] + ξ(t[n] − t[n−D])) (the adaptive two-port: the mixture of step
+//              n−D, scored at D, at t[n])
 // Before the first delayed sample both output y[0] (the first value the receiver will see).
 // Offline code: allocates its result vectors, not meant for the real-time loop.
 #include <Eigen/Core>
@@ -13,6 +14,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "phaselead/compensation/adaptive_two_port.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/sim/metrics.hpp"
 
@@ -65,6 +67,34 @@ inline OfflineResult run_two_port_offline(const CompensatorParams& p, std::span<
   for (std::size_t n = 0; n < y.size(); ++n) {
     if (static_cast<std::int64_t>(n) % p.decimation == 0) source.update(y[n], t[n]);
     ring[n % ring.size()] = source.weights().col(0);
+    if (static_cast<int>(n) < d) {
+      r.compensated[n] = y[0];
+      continue;
+    }
+    const std::size_t s = n - d;
+    regen.receive(ring[s % ring.size()], t[s]);
+    regen.output(t[n], out);
+    r.compensated[n] = out[0];
+  }
+  return r;
+}
+
+/// The adaptive two-port per the same definition (adaptive_two_port.hpp): the bank runs on
+/// (y[n], t[n]) at every step, scored at D̂ = d Δt (Δt = bank.update_dt: zero delay error); at
+/// n ≥ d the receiver regenerates the mixture sent at step n−d at t[n].
+inline OfflineResult run_adaptive_two_port_offline(const AdaptiveParams& a, std::span<const double> t,
+                                                   std::span<const double> y, int d) {
+  if (t.size() != y.size() || y.empty()) throw std::invalid_argument("offline: t and y must be non-empty and equal length");
+  if (d < 0) throw std::invalid_argument("offline: delay must be >= 0 samples");
+  AdaptiveTwoPortSource<double> source(a, d * a.bank.update_dt);
+  AdaptiveTwoPortRegenerator<double> regen(a);
+  std::vector<Eigen::VectorXd> ring(static_cast<std::size_t>(d) + 1, Eigen::VectorXd::Zero(source.layout().size));
+  OfflineResult r{delayed_signal(y, d), std::vector<double>(y.size())};
+  Eigen::Matrix<double, 1, 1> in, out;
+  for (std::size_t n = 0; n < y.size(); ++n) {
+    in[0] = y[n];
+    source.update(in, t[n]);
+    ring[n % ring.size()] = source.coefficients().col(0);
     if (static_cast<int>(n) < d) {
       r.compensated[n] = y[0];
       continue;

@@ -246,6 +246,58 @@ class PredictorBank {
     if (p_.hold) out.row(row++) = last_.transpose();
   }
 
+  /// One member's prediction on one DOF as a function of the horizon τ = t − t_s (what predict()
+  /// evaluates): hᵀ X(t_s + ξ τ) + c0 + c1 τ + c2 τ² + b (1 − e^(−τ/τ_d)), with h the R-BMFLC
+  /// member's weight column (`harmonics`, null for the other kinds) and b the damped trend's term.
+  struct HorizonTerms {
+    int rbmflc = -1;                    ///< R-BMFLC member index (bank order), or −1
+    const Scalar* harmonics = nullptr;  ///< its N weights on this DOF
+    double c0 = 0.0, c1 = 0.0, c2 = 0.0;
+    int damped = -1;                    ///< damped member index (bank order), or −1
+    double b = 0.0;
+  };
+
+  /// Calls f(member, terms) for every member in order, on DOF j (mixture_layout.hpp: the two-port
+  /// sends the mixture in this form). No allocation.
+  template <class F>
+  void for_each_horizon_terms(int j, F&& f) const noexcept {
+    int row = 0;
+    for (std::size_t i = 0; i < rb_.size(); ++i) {
+      HorizonTerms h;
+      h.rbmflc = static_cast<int>(i);
+      h.harmonics = rb_[i].w.col(j).data();
+      if (rb_[i].trend >= 0) {  // the trend predictor's xi is 1 (constructor)
+        const auto& x = trends_[static_cast<std::size_t>(rb_[i].trend)].state();
+        h.c0 = x(0, j), h.c1 = x(1, j), h.c2 = 0.5 * x(2, j);
+      }
+      f(row++, h);
+    }
+    for (const auto& m : linear_) {
+      HorizonTerms h;
+      h.c0 = static_cast<double>(m.last()[j]);
+      h.c1 = m.params().xi * static_cast<double>(m.velocity()[j]);
+      f(row++, h);
+    }
+    for (const auto& m : kalman_) {
+      HorizonTerms h;
+      const double xi = m.params().xi;
+      h.c0 = m.state()(0, j), h.c1 = xi * m.state()(1, j), h.c2 = 0.5 * xi * xi * m.state()(2, j);
+      f(row++, h);
+    }
+    for (std::size_t i = 0; i < damped_.size(); ++i) {
+      HorizonTerms h;
+      h.c0 = static_cast<double>(last_[j]);
+      h.damped = static_cast<int>(i);
+      h.b = static_cast<double>(damped_v_(j, static_cast<Eigen::Index>(i))) * static_cast<double>(damped_[i].damping_s);
+      f(row++, h);
+    }
+    if (p_.hold) {
+      HorizonTerms h;
+      h.c0 = static_cast<double>(last_[j]);
+      f(row++, h);
+    }
+  }
+
   [[nodiscard]] int size() const noexcept { return static_cast<int>(names_.size()); }
   [[nodiscard]] int dof() const noexcept { return dof_; }
   [[nodiscard]] const std::string& name(int m) const { return names_.at(static_cast<std::size_t>(m)); }

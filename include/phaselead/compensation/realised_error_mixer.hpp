@@ -41,6 +41,9 @@ struct MixerParams {
   int max_mixed = 0;            ///< > 0: only the this many lowest-loss members get weight (0: all)
   double max_delay_s = 2.0;     ///< [s] longest delay whose predictions can still be scored
   double sample_dt = 1e-3;      ///< [s] nominal source period (sizes the pending ring)
+  /// [s] a target within this of a sample's time is that sample's (a source that computes its
+  /// targets as t + D̂ lands a rounding error off its own later sample times); 0: exact times.
+  double target_tolerance_s = 0.0;
   void validate() const {
     if (!(loss_memory_s > 0.0) || !std::isfinite(loss_memory_s)) throw std::invalid_argument("mixer: loss memory must be > 0 s");
     if (!(sharpness >= 0.0) || !std::isfinite(sharpness)) throw std::invalid_argument("mixer: sharpness must be >= 0");
@@ -48,6 +51,8 @@ struct MixerParams {
     if (!(max_delay_s > 0.0) || max_delay_s > 60.0) throw std::invalid_argument("mixer: max delay must be in (0, 60] s");
     if (!(sample_dt > 0.0) || !std::isfinite(sample_dt)) throw std::invalid_argument("mixer: sample_dt must be > 0");
     if (max_delay_s / sample_dt > 1e6) throw std::invalid_argument("mixer: max_delay_s / sample_dt above 1e6 pending predictions");
+    if (!(target_tolerance_s >= 0.0 && target_tolerance_s < 0.5 * sample_dt))
+      throw std::invalid_argument("mixer: target tolerance must be in [0, sample_dt / 2)");
   }
 };
 
@@ -91,9 +96,10 @@ class RealisedErrorMixer {
     bool any = false;
     while (count_ > 0) {
       const double target = targets_[static_cast<std::size_t>(head_)];
-      if (target > ts) break;
-      if (has_last_ && target >= ts_last_) {
-        const double a = ts > ts_last_ ? (target - ts_last_) / (ts - ts_last_) : 1.0;
+      const double tol = p_.target_tolerance_s;
+      if (target > ts + tol) break;
+      if (has_last_ && target >= ts_last_ + tol) {
+        const double a = ts > ts_last_ && target < ts - tol ? (target - ts_last_) / (ts - ts_last_) : 1.0;
         for (int j = 0; j < dof_; ++j) {
           const double truth = (1.0 - a) * static_cast<double>(last_[j]) + a * static_cast<double>(y[j]);
           for (int m = 0; m < members_; ++m) {

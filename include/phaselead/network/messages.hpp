@@ -45,7 +45,8 @@ struct FollowerForce {
   std::array<double, kMsgMaxDof> position{};  ///< [m] follower position (monitoring)
 };
 
-/// follower -> leader (two-port): R-BMFLC weights W(t_s) after the update at t_s, plus the raw
+/// follower -> leader (two-port): R-BMFLC weights W(t_s) after the update at t_s (predictor
+/// adaptive: the bank's mixture in horizon form, compensation/mixture_layout.hpp), plus the raw
 /// force sample (used while the compensator is off, and for logging).
 struct FollowerWeights {
   std::int64_t utime = 0;  ///< [µs] source time

@@ -6,7 +6,9 @@
 //      feedback  u = Kp (x_l - x) + Kd (v_l - v) + C5 F_meas  (F_meas the measured force on the
 //      end effector, device coordinates; C5 = -1 cancels the environment's push-back), and the
 //      outgoing message: FollowerForce (modes none / one-port) or, two-port, FollowerWeights --
-//      the R-BMFLC decomposer run here on the undelayed environment force;
+//      the R-BMFLC decomposer run here on the undelayed environment force (its weights W), or,
+//      predictor adaptive, the adaptive bank scored at the nominal follower -> leader delay
+//      (its mixture in horizon form, compensation/adaptive_two_port.hpp);
 //   3. write tick().command to the device.
 // FollowerSide (follower_side.hpp) wires it to a device and an environment; that is the only wiring.
 // Stale leader state (older than expected_delay + stale_timeout): hold the position the follower
@@ -22,6 +24,7 @@
 
 #include "phaselead/devices/device.hpp"
 #include "phaselead/network/messages.hpp"
+#include "phaselead/compensation/adaptive_two_port.hpp"
 #include "phaselead/core/rbmflc.hpp"
 #include "phaselead/stations/compensator_mode.hpp"
 
@@ -35,6 +38,12 @@ struct FollowerStationParams {
   CompensatorMode mode = CompensatorMode::one_port;  ///< two_port: decompose and send weights
   RbmflcParams rbmflc{};      ///< decomposer (two-port only)
   int decimation = 1;         ///< decompose every `decimation`-th tick (two-port)
+  /// Two-port predictor: the R-BMFLC (`rbmflc`) or the adaptive bank (`adaptive`, sample period
+  /// dt, no decimation, its limits the leader's), scored at `scoring_delay_s`: the nominal
+  /// follower -> leader delay (the leader's expected delay).
+  CompensatorPredictor predictor = CompensatorPredictor::rbmflc;
+  AdaptiveParams adaptive = AdaptiveParams::defaults(1e-3);
+  double scoring_delay_s = 0.06;
   double expected_delay_s = 0.06;  ///< [s] nominal leader -> follower delay
   double stale_timeout_s = 0.05;   ///< [s] beyond expected delay before holding position
 
@@ -45,7 +54,15 @@ struct FollowerStationParams {
     if (decimation < 1) throw std::invalid_argument("follower station: decimation must be >= 1");
     if (!(expected_delay_s >= 0 && stale_timeout_s > 0))
       throw std::invalid_argument("follower station: need expected_delay_s >= 0, stale_timeout_s > 0");
-    if (mode == CompensatorMode::two_port) rbmflc.validate();
+    if (mode == CompensatorMode::two_port && predictor == CompensatorPredictor::rbmflc) rbmflc.validate();
+    if (mode == CompensatorMode::two_port && predictor == CompensatorPredictor::adaptive) {
+      adaptive.validate();
+      if (std::abs(adaptive.bank.update_dt - dt) > 1e-12 * dt)
+        throw std::invalid_argument("follower station: the adaptive bank's sample period must equal dt");
+      if (decimation != 1) throw std::invalid_argument("follower station: the adaptive two-port needs decimation 1");
+      if (!(scoring_delay_s >= 0.0 && scoring_delay_s <= adaptive.mixer.max_delay_s))
+        throw std::invalid_argument("follower station: scoring_delay_s must be in [0, the mixer's max_delay_s]");
+    }
   }
 };
 
@@ -58,6 +75,7 @@ class FollowerStation {
  public:
   using V = Eigen::Matrix<Scalar, Dof, 1>;
   using Decomposer = Rbmflc<Scalar, Dof, L>;
+  using AdaptiveSource = AdaptiveTwoPortSource<Scalar, Dof>;
   static_assert(Dof >= 1 && Dof <= kMsgMaxDof, "FollowerStation: 1 <= Dof <= kMsgMaxDof");
 
   struct Tick {
@@ -71,7 +89,13 @@ class FollowerStation {
   };
 
   explicit FollowerStation(const FollowerStationParams& p) : p_((p.validate(), p)) {
-    if (p_.mode == CompensatorMode::two_port) {
+    if (p_.mode == CompensatorMode::two_port && p_.predictor == CompensatorPredictor::adaptive) {
+      adaptive_.emplace(p_.adaptive, p_.scoring_delay_s, Dof);
+      if (adaptive_->layout().size > kMsgMaxWeights)
+        throw std::invalid_argument("follower station: the adaptive mixture is larger than kMsgMaxWeights");
+      wmsg_.num_weights = adaptive_->layout().size;
+      wmsg_.num_dof = Dof;
+    } else if (p_.mode == CompensatorMode::two_port) {
       RbmflcParams rp = p_.rbmflc;
       rp.update_dt = p_.dt * p_.decimation;
       dec_.emplace(rp, Dof);
@@ -121,12 +145,19 @@ class FollowerStation {
     k.env_force = -fmeas;
 
     const std::int64_t ut = to_utime(now);
-    if (dec_) {
-      if (n_ % p_.decimation == 0) dec_->update(k.env_force, now);
-      const auto& w = dec_->weights();
+    if (dec_ || adaptive_) {
       const int nw = wmsg_.num_weights;
-      for (int d = 0; d < Dof; ++d)
-        for (int j = 0; j < nw; ++j) wmsg_.weights[d * nw + j] = static_cast<double>(w(j, d));
+      if (dec_) {
+        if (n_ % p_.decimation == 0) dec_->update(k.env_force, now);
+        const auto& w = dec_->weights();
+        for (int d = 0; d < Dof; ++d)
+          for (int j = 0; j < nw; ++j) wmsg_.weights[d * nw + j] = static_cast<double>(w(j, d));
+      } else {
+        adaptive_->update(k.env_force, now);
+        const auto& c = adaptive_->coefficients();
+        for (int d = 0; d < Dof; ++d)
+          for (int j = 0; j < nw; ++j) wmsg_.weights[d * nw + j] = c(j, d);
+      }
       wmsg_.utime = ut;
       wmsg_.tick = n_;
       for (int i = 0; i < Dof; ++i) wmsg_.force[i] = static_cast<double>(k.env_force[i]);
@@ -146,6 +177,7 @@ class FollowerStation {
   /// Two-port outgoing message (valid after tick()).
   [[nodiscard]] const FollowerWeights& weights_msg() const noexcept { return wmsg_; }
   [[nodiscard]] const Decomposer* decomposer() const noexcept { return dec_ ? &*dec_ : nullptr; }
+  [[nodiscard]] const AdaptiveSource* adaptive_source() const noexcept { return adaptive_ ? &*adaptive_ : nullptr; }
   [[nodiscard]] const Tick& last() const noexcept { return tick_; }
   [[nodiscard]] const FollowerCounters& counters() const noexcept { return counters_; }
   [[nodiscard]] const FollowerStationParams& params() const noexcept { return p_; }
@@ -153,6 +185,7 @@ class FollowerStation {
  private:
   FollowerStationParams p_;
   std::optional<Decomposer> dec_;
+  std::optional<AdaptiveSource> adaptive_;
   FollowerWeights wmsg_{};
   Tick tick_{};
   FollowerCounters counters_{};

@@ -8,7 +8,8 @@
 //   2. tick(reading, now): builds the outgoing LeaderState (position, velocity, source time, tick),
 //      forms the reflected force -- the newest raw sample (compensator off or mode none), the
 //      one-port compensator output (predictor rbmflc: the paper's R-BMFLC; adaptive: the
-//      self-adapting bank, adaptive_compensator.hpp), or the two-port regenerator output --, applies the stale-input
+//      self-adapting bank, adaptive_compensator.hpp), or the two-port regenerator output (the
+//      R-BMFLC's, or the adaptive mixture's: adaptive_two_port.hpp) --, applies the stale-input
 //      ramp, then M-TDPC, and returns the device command;
 //   3. write tick().command to the device.
 // LeaderSide (leader_side.hpp) wires it to a device and an operator; that is the only wiring.
@@ -28,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "phaselead/compensation/adaptive_compensator.hpp"
+#include "phaselead/compensation/adaptive_two_port.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/devices/device.hpp"
 #include "phaselead/network/messages.hpp"
@@ -40,9 +42,11 @@ struct LeaderStationParams {
   double dt = 1e-3;                 ///< [s] loop period
   CompensatorMode mode = CompensatorMode::one_port;
   CompensatorParams compensator{};  ///< R-BMFLC + xi (+ delay estimate for one-port)
-  /// One-port predictor: the paper's R-BMFLC (`compensator`) or the adaptive bank (`adaptive`;
+  /// Force predictor: the paper's R-BMFLC (`compensator`) or the adaptive bank (`adaptive`;
   /// its sample period must equal dt, its output limits are intersected with output_min/max so
-  /// that every member is scored within them). Two-port runs the R-BMFLC.
+  /// that every member is scored within them). Two-port adaptive: the follower runs the bank
+  /// (same `adaptive` parameters) and the leader regenerates the mixture it sends, evaluated at
+  /// most expected_delay_s + stale_timeout_s past its source time (then the input is stale).
   CompensatorPredictor predictor = CompensatorPredictor::rbmflc;
   AdaptiveParams adaptive = AdaptiveParams::defaults(1e-3);
   double switch_on_s = 0.0;         ///< [s] compensator output used from this time on (paper: 12)
@@ -64,9 +68,7 @@ struct LeaderStationParams {
     if (!(ramp_s > 0)) throw std::invalid_argument("leader station: ramp_s must be > 0");
     if (!(output_min <= output_max)) throw std::invalid_argument("leader station: need output_min <= output_max");
     compensator.validate();
-    if (predictor == CompensatorPredictor::adaptive && mode == CompensatorMode::two_port)
-      throw std::invalid_argument("leader station: the adaptive predictor is one-port only (two-port runs the R-BMFLC)");
-    if (predictor == CompensatorPredictor::adaptive && mode == CompensatorMode::one_port) {
+    if (predictor == CompensatorPredictor::adaptive && mode != CompensatorMode::none) {
       adaptive.validate();
       if (std::abs(adaptive.bank.update_dt - dt) > 1e-12 * dt)
         throw std::invalid_argument("leader station: the adaptive bank's sample period must equal dt");
@@ -75,6 +77,15 @@ struct LeaderStationParams {
     if (std::abs(mtdpc.dt - dt) > 1e-12) throw std::invalid_argument("leader station: mtdpc.dt must equal dt");
   }
 };
+
+/// Numbers per DOF a two-port FollowerWeights message carries for these parameters: the
+/// R-BMFLC's kernel size N, or the adaptive mixture's coefficients (mixture_layout.hpp); 0
+/// outside two-port.
+inline int two_port_weights_per_dof(const LeaderStationParams& p) {
+  if (p.mode != CompensatorMode::two_port) return 0;
+  if (p.predictor == CompensatorPredictor::adaptive) return MixtureLayout(p.adaptive.bank).size;
+  return p.compensator.rbmflc.grid.kernel_size();
+}
 
 struct LeaderCounters {
   std::uint64_t received = 0;      ///< follower messages accepted
@@ -91,6 +102,7 @@ class LeaderStation {
   using OnePort = OnePortCompensator<Scalar, Dof, L>;
   using Regenerator = TwoPortRegenerator<Scalar, Dof, L>;
   using Adaptive = AdaptiveCompensator<Scalar, Dof>;
+  using AdaptiveRegenerator = AdaptiveTwoPortRegenerator<Scalar, Dof>;
   static_assert(Dof >= 1 && Dof <= kMsgMaxDof, "LeaderStation: 1 <= Dof <= kMsgMaxDof");
 
   struct Tick {
@@ -108,15 +120,21 @@ class LeaderStation {
   };
 
   explicit LeaderStation(const LeaderStationParams& p) : p_((p.validate(), p)), pc_(p.mtdpc.template cast<Scalar>()) {
-    if (p_.mode == CompensatorMode::one_port && p_.predictor == CompensatorPredictor::adaptive) {
+    const bool adaptive = p_.predictor == CompensatorPredictor::adaptive && p_.mode != CompensatorMode::none;
+    if (adaptive) {
       AdaptiveParams a = p_.adaptive;
       a.limits = {std::max(a.limits.min, p_.output_min), std::min(a.limits.max, p_.output_max)};
       if (!(a.limits.min <= a.limits.max)) throw std::invalid_argument("leader station: adaptive limits and output limits do not overlap");
-      adaptive_.emplace(a, Dof);
+      if (p_.mode == CompensatorMode::one_port) adaptive_.emplace(a, Dof);
+      else aregen_.emplace(a, Dof, p_.expected_delay_s + p_.stale_timeout_s);
     } else if (p_.mode == CompensatorMode::one_port) {
       one_.emplace(p_.compensator, Dof);
     }
-    if (p_.mode == CompensatorMode::two_port) {
+    if (aregen_) {
+      n_weights_ = aregen_->layout().size;
+      if (n_weights_ > kMsgMaxWeights) throw std::invalid_argument("leader station: adaptive mixture larger than kMsgMaxWeights");
+      cbuf_ = AdaptiveRegenerator::Coefficients::Zero(n_weights_, Dof);
+    } else if (p_.mode == CompensatorMode::two_port) {
       regen_.emplace(p_.compensator.rbmflc.grid, p_.compensator.xi, Dof, p_.compensator.limits);
       n_weights_ = p_.compensator.rbmflc.grid.kernel_size();
       if (n_weights_ > kMsgMaxWeights) throw std::invalid_argument("leader station: kernel larger than kMsgMaxWeights");
@@ -138,7 +156,7 @@ class LeaderStation {
   void on_follower_weights(const FollowerWeights& m, double now) noexcept {
     (void)now;
     if (m.num_dof != Dof || !finite(m.force) ||
-        (regen_ && (m.num_weights != n_weights_ || !finite_n(m.weights, m.num_weights * Dof)))) {
+        ((regen_ || aregen_) && (m.num_weights != n_weights_ || !finite_n(m.weights, m.num_weights * Dof)))) {
       ++counters_.rejected;
       return;
     }
@@ -148,6 +166,11 @@ class LeaderStation {
       for (int d = 0; d < Dof; ++d)
         for (int k = 0; k < n_weights_; ++k) wbuf_(k, d) = Scalar(m.weights[d * n_weights_ + k]);
       regen_->receive(wbuf_, from_utime(m.utime));
+    }
+    if (aregen_) {
+      for (int d = 0; d < Dof; ++d)
+        for (int k = 0; k < n_weights_; ++k) cbuf_(k, d) = Scalar(m.weights[d * n_weights_ + k]);
+      aregen_->receive(cbuf_, from_utime(m.utime));
     }
   }
 
@@ -180,6 +203,7 @@ class LeaderStation {
     if (one_) one_->output(now, k.compensated);
     else if (adaptive_) adaptive_->output(now, k.compensated);
     else if (regen_) regen_->output(now, k.compensated);
+    else if (aregen_) aregen_->output(now, k.compensated);
     else k.compensated = raw_;
     if (!k.compensated.allFinite()) k.compensated = raw_;  // never propagate a NaN
     k.compensated = k.compensated.cwiseMax(Scalar(p_.output_min)).cwiseMin(Scalar(p_.output_max));
@@ -194,6 +218,7 @@ class LeaderStation {
     if (one_) one_->set_xi(xi);
     if (adaptive_) adaptive_->set_xi(xi);
     if (regen_) regen_->set_xi(xi);
+    if (aregen_) aregen_->set_xi(xi);
   }
 
   [[nodiscard]] const Tick& last() const noexcept { return tick_; }
@@ -202,6 +227,9 @@ class LeaderStation {
   [[nodiscard]] const OnePort* one_port() const noexcept { return one_ ? &*one_ : nullptr; }
   [[nodiscard]] const Regenerator* regenerator() const noexcept { return regen_ ? &*regen_ : nullptr; }
   [[nodiscard]] const Adaptive* adaptive() const noexcept { return adaptive_ ? &*adaptive_ : nullptr; }
+  [[nodiscard]] const AdaptiveRegenerator* adaptive_regenerator() const noexcept { return aregen_ ? &*aregen_ : nullptr; }
+  /// Numbers per DOF a two-port message must carry (0 outside two-port).
+  [[nodiscard]] int weights_per_dof() const noexcept { return n_weights_; }
   [[nodiscard]] const LeaderStationParams& params() const noexcept { return p_; }
 
  private:
@@ -232,7 +260,9 @@ class LeaderStation {
   std::optional<OnePort> one_;
   std::optional<Adaptive> adaptive_;
   std::optional<Regenerator> regen_;
+  std::optional<AdaptiveRegenerator> aregen_;
   typename Regenerator::Weights wbuf_;
+  typename AdaptiveRegenerator::Coefficients cbuf_;
   int n_weights_ = 0;
   V raw_ = V::Zero();
   Tick tick_{};
