@@ -3,7 +3,7 @@
 # private network namespaces so no LCM packet leaves the machine. Exit 77 = skipped (ctest
 # SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
 #   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
-# CASE: vs_sim | vs_sim_two_port | two_hosts | three_clocks | never_joins | link_lost | bridge | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
+# CASE: vs_sim | vs_sim_two_port | vs_sim_adaptive_two_port | two_hosts | three_clocks | never_joins | link_lost | bridge | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
 #       | hostile_forged_force | hostile_forged_done | hostile_replay | hostile_far_future | hostile_junk_flood
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
@@ -11,10 +11,12 @@ SRC="$(readlink -f "$2")"
 CASE="$3"
 B="$BUILD/apps"
 SCEN="$SRC/scenarios/fig19_triangular_one_port.toml"
-[ "$CASE" = vs_sim_two_port ] && SCEN="$SRC/scenarios/fig19_triangular_two_port.toml"
+case "$CASE" in vs_sim_two_port|vs_sim_adaptive_two_port) SCEN="$SRC/scenarios/fig19_triangular_two_port.toml" ;; esac
 # Short Fig. 19 condition: 8 s, compensator on at 4 s (windows 3-4 s vs 4-5 s after a 3 s warm-up
 # would be too short: use warmup 1 s so the windows are 1-4 s and 4-7 s).
 ARGS=(--duration 8 --set compensator.switch_on_s=4 --set scenario.warmup_s=1 --seed 3)
+# The adaptive two-port: the follower process runs the bank, the leader regenerates its mixture.
+[ "$CASE" = vs_sim_adaptive_two_port ] && ARGS+=(--set compensator.predictor=adaptive)
 # Tolerance of the distributed metrics vs phaselead-sim on the same scenario and seed: indices
 # within 5 % of the simulator's value, before->after changes within 5 percentage points. (With
 # the release grid the processes usually make the simulator's computations bit for bit; the
@@ -71,7 +73,7 @@ two_hosts_setup() {
 }
 
 case "$CASE" in
-vs_sim|vs_sim_two_port)
+vs_sim|vs_sim_two_port|vs_sim_adaptive_two_port)
   run_three "${ARGS[@]}" || fail "a process failed"
   "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "distributed run differs from phaselead-sim beyond tolerance"
   ;;
