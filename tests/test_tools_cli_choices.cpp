@@ -116,6 +116,7 @@ TEST(CliChoices, OfflineRunsKeepTheirLabels) {
   EXPECT_EQ(labels, (std::vector<std::string>{"rbmflc one-port", "rbmflc two-port", "none", "linear", "kalman", "lms"}));
   EXPECT_EQ(label(OfflineRun{}), "adaptive");
   EXPECT_EQ(label(OfflineRun{.member = 3}), "member:3");
+  EXPECT_EQ(label(OfflineRun{.mode = CompensatorMode::two_port}), "adaptive two-port");  // the adaptive two-port row
   for (const auto& p : kOfflinePredictorNames)
     for (const auto& m : kOfflineModeNames) {
       const OfflineRun r = offline_run_named(std::string(p.name), std::string(m.name));
