@@ -18,6 +18,7 @@
 
 #include "phaselead/devices/environment_model.hpp"
 #include "phaselead/devices/stepped_device.hpp"
+#include "phaselead/stations/device_station_loop.hpp"
 #include "phaselead/stations/follower_station.hpp"
 
 namespace phaselead {
@@ -31,41 +32,31 @@ class FollowerSide {
   using Scalar = typename V::Scalar;
   static constexpr int kDof = V::RowsAtCompileTime;
   using Station = FollowerStation<Scalar, kDof, L>;
+  using Loop = DeviceStationLoop<Device, Station>;
   using Tick = typename Station::Tick;
-  using Reading = DeviceReading<Scalar, kDof>;
+  using Reading = typename Loop::Reading;
 
   FollowerSide(Device device, Environment environment, const FollowerStationParams& station)
-      : device_(std::move(device)), environment_(std::move(environment)), station_(station) {}
+      : environment_(std::move(environment)), loop_(std::move(device), station) {}
 
   /// One tick at time t [s] of the follower's clock; `inbox(Station&)` delivers the leader
   /// states that arrived by t.
   template <class Inbox>
   const Tick& tick(double t, Inbox&& inbox) noexcept {
-    static_assert(noexcept(inbox(station_)), "FollowerSide: the inbox runs inside the 1 kHz tick, it must be noexcept");
-    if (started_) {
-      const Environment& env = environment_;
-      device_.advance([&env](const V& x, const V& v) noexcept { return env.force(x, v); }, Scalar(0));
-    }
-    started_ = true;
-    reading_ = device_.read();
-    inbox(station_);
-    const Tick& k = station_.tick(reading_, t);
-    device_.write(k.command);
-    return k;
+    const Environment& env = environment_;
+    const auto wall = [&env](const V& x, const V& v) noexcept { return env.force(x, v); };
+    return loop_.tick(t, wall, Scalar(0), inbox);
   }
 
-  [[nodiscard]] const Station& station() const noexcept { return station_; }
-  [[nodiscard]] const Device& device() const noexcept { return device_; }
+  [[nodiscard]] const Station& station() const noexcept { return loop_.station(); }
+  [[nodiscard]] const Device& device() const noexcept { return loop_.device(); }
   [[nodiscard]] const Environment& environment() const noexcept { return environment_; }
   /// The device reading of the last tick.
-  [[nodiscard]] const Reading& reading() const noexcept { return reading_; }
+  [[nodiscard]] const Reading& reading() const noexcept { return loop_.reading(); }
 
  private:
-  Device device_;
   Environment environment_;
-  Station station_;
-  Reading reading_{};
-  bool started_ = false;
+  Loop loop_;
 };
 
 }  // namespace phaselead

@@ -21,6 +21,7 @@
 
 #include "phaselead/devices/human_operator_model.hpp"
 #include "phaselead/devices/stepped_device.hpp"
+#include "phaselead/stations/device_station_loop.hpp"
 #include "phaselead/stations/leader_station.hpp"
 
 namespace phaselead {
@@ -34,42 +35,33 @@ class LeaderSide {
   using Scalar = typename V::Scalar;
   static constexpr int kDof = V::RowsAtCompileTime;
   using Station = LeaderStation<Scalar, kDof, L>;
+  using Loop = DeviceStationLoop<Device, Station>;
   using Tick = typename Station::Tick;
-  using Reading = DeviceReading<Scalar, kDof>;
+  using Reading = typename Loop::Reading;
 
   LeaderSide(Device device, Operator op, const LeaderStationParams& station)
-      : device_(std::move(device)), operator_(std::move(op)), station_(station) {}
+      : operator_(std::move(op)), loop_(std::move(device), station) {}
 
   /// One tick at time t [s]; `inbox(Station&)` delivers the messages that arrived by t.
   template <class Inbox>
   const Tick& tick(double t, Inbox&& inbox) noexcept {
-    static_assert(noexcept(inbox(station_)), "LeaderSide: the inbox runs inside the 1 kHz tick, it must be noexcept");
     operator_.update(t);
-    if (started_) {
-      const Operator& arm = operator_;
-      device_.advance([&arm](const V& x, const V& v) noexcept { return arm.force(x, v); }, arm.mass());
-    }
-    started_ = true;
-    reading_ = device_.read();
-    inbox(station_);
-    const Tick& k = station_.tick(reading_, t);
-    device_.write(k.command);
+    const Operator& arm = operator_;
+    const auto hand = [&arm](const V& x, const V& v) noexcept { return arm.force(x, v); };
+    const Tick& k = loop_.tick(t, hand, arm.mass(), inbox);
     operator_.feel(k.feedback);
     return k;
   }
 
-  [[nodiscard]] const Station& station() const noexcept { return station_; }
-  [[nodiscard]] const Device& device() const noexcept { return device_; }
+  [[nodiscard]] const Station& station() const noexcept { return loop_.station(); }
+  [[nodiscard]] const Device& device() const noexcept { return loop_.device(); }
   [[nodiscard]] const Operator& human() const noexcept { return operator_; }
   /// The device reading of the last tick.
-  [[nodiscard]] const Reading& reading() const noexcept { return reading_; }
+  [[nodiscard]] const Reading& reading() const noexcept { return loop_.reading(); }
 
  private:
-  Device device_;
   Operator operator_;
-  Station station_;
-  Reading reading_{};
-  bool started_ = false;
+  Loop loop_;
 };
 
 }  // namespace phaselead
