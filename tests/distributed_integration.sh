@@ -140,7 +140,14 @@ print(f"leader delay vs the shim's 80 ms: filtered estimate p99 error {q(est, 0.
 # The 0.5 ms goal is measured by bench/clock_sync_accuracy.sh; this shared, loaded machine wakes
 # comm threads late by up to a tick now and then, so the test holds the estimate to 2 ticks: a
 # wrong clock mapping would be off by the clocks' difference (hours) or drift with the skew.
-assert len(rows) > 1000 and q(est, 0.99) < 2e-3, "delay estimate off by more than 2 ms (p99)"
+# What the shim itself delivered late in this run (its own wake-ups, reported in its stats) is
+# real delay the leader measures, not an estimation error: the bounds add it (p50, p99).
+late = json.load(open(f"{d}/netshim_stats.json"))["lateness_us"]
+print(f"shim lateness this run: p50 {late['p50']:.0f} us, p99 {late['p99']:.0f} us; filtered estimate median error "
+      f"{q(est, 0.5)*1e3:.3f} ms")
+assert len(rows) > 1000, f"only {len(rows)} ticks with a delay estimate"
+assert q(est, 0.5) < 0.5e-3 + late["p50"] * 1e-6, "delay estimate off by more than 0.5 ms (median)"
+assert q(est, 0.99) < 2e-3 + late["p99"] * 1e-6, "delay estimate off by more than 2 ms (p99)"
 # Link health: 10 Hz samples with offsets, and (almost) every expected message received.
 for who in ("leader", "follower"):
     l = json.load(open(f"{d}/{who}_stats.json"))["link"]
