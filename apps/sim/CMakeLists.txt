@@ -1,3 +1,9 @@
 add_executable(phaselead-sim main.cpp)
 target_link_libraries(phaselead-sim PRIVATE phaselead_tools)
+# Self-contained (src/CMakeLists.txt): one static-pie executable, no dynamic loader and no shared
+# library to map and relocate at start-up, ≈ 3.5 ms of CPU of a 24 s run's ≈ 29 ms (README
+# "Where the simulator's time goes"). The simulator needs nothing glibc loads at run time
+# (no NSS, no iconv, no dlopen); the linker would warn if it did.
+set_target_properties(phaselead-sim PROPERTIES PHASELEAD_SELF_CONTAINED ON)
+target_link_options(phaselead-sim PRIVATE -static-pie)
 install(TARGETS phaselead-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
