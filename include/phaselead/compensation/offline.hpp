@@ -52,21 +52,18 @@ OfflineResult run_one_port_offline(Predictor& pred, std::span<const double> t, s
   return r;
 }
 
-/// Two-port per the offline definition (decomposer at the source, regenerator at the receiver).
-inline OfflineResult run_two_port_offline(const CompensatorParams& p, std::span<const double> t,
-                                          std::span<const double> y, int d) {
-  if (t.size() != y.size() || y.empty()) throw std::invalid_argument("offline: t and y must be non-empty and equal length");
-  p.validate();
-  Rbmflc<double> source(p.rbmflc);
-  TwoPortRegenerator<double> regen(p.rbmflc.grid, p.xi, 1, p.limits);
-  const int nk = source.kernel_size();
-  // Ring of the last d+1 weight vectors, as the network would hold them.
-  std::vector<Eigen::VectorXd> ring(static_cast<std::size_t>(d) + 1, Eigen::VectorXd::Zero(nk));
+namespace detail {
+/// The offline two-port's network: at step n `send(n, slot)` steps the source on (y[n], t[n]) and
+/// writes what it sends into `slot` of a ring that holds the last d + 1 messages, and from n >= d the receiver
+/// regenerates the one sent at step n - d at t[n] (before it: y[0]).
+template <class Regenerator, class Send>
+OfflineResult regenerate_after_delay(std::span<const double> t, std::span<const double> y, int d, Eigen::Index size,
+                                     Regenerator& regen, Send&& send) {
+  std::vector<Eigen::VectorXd> ring(static_cast<std::size_t>(d) + 1, Eigen::VectorXd::Zero(size));
   OfflineResult r{delayed_signal(y, d), std::vector<double>(y.size())};
   Eigen::Matrix<double, 1, 1> out;
   for (std::size_t n = 0; n < y.size(); ++n) {
-    if (static_cast<std::int64_t>(n) % p.decimation == 0) source.update(y[n], t[n]);
-    ring[n % ring.size()] = source.weights().col(0);
+    send(n, ring[n % ring.size()]);
     if (static_cast<int>(n) < d) {
       r.compensated[n] = y[0];
       continue;
@@ -78,6 +75,22 @@ inline OfflineResult run_two_port_offline(const CompensatorParams& p, std::span<
   }
   return r;
 }
+}  // namespace detail
+
+/// Two-port per the offline definition (decomposer at the source, regenerator at the receiver).
+inline OfflineResult run_two_port_offline(const CompensatorParams& p, std::span<const double> t,
+                                          std::span<const double> y, int d) {
+  if (t.size() != y.size() || y.empty()) throw std::invalid_argument("offline: t and y must be non-empty and equal length");
+  p.validate();
+  Rbmflc<double> source(p.rbmflc);
+  TwoPortRegenerator<double> regen(p.rbmflc.grid, p.xi, 1, p.limits);
+  return detail::regenerate_after_delay(
+      t, y, d, source.kernel_size(), regen,
+      [&](std::size_t n, Eigen::VectorXd& slot) {
+        if (static_cast<std::int64_t>(n) % p.decimation == 0) source.update(y[n], t[n]);
+        slot = source.weights().col(0);
+      });
+}
 
 /// The adaptive two-port per the same definition (adaptive_two_port.hpp): the bank runs on
 /// (y[n], t[n]) at every step, scored at D̂ = d Δt (Δt = bank.update_dt: zero delay error); at
@@ -88,23 +101,12 @@ inline OfflineResult run_adaptive_two_port_offline(const AdaptiveParams& a, std:
   if (d < 0) throw std::invalid_argument("offline: delay must be >= 0 samples");
   AdaptiveTwoPortSource<double> source(a, d * a.bank.update_dt);
   AdaptiveTwoPortRegenerator<double> regen(a);
-  std::vector<Eigen::VectorXd> ring(static_cast<std::size_t>(d) + 1, Eigen::VectorXd::Zero(source.layout().size));
-  OfflineResult r{delayed_signal(y, d), std::vector<double>(y.size())};
-  Eigen::Matrix<double, 1, 1> in, out;
-  for (std::size_t n = 0; n < y.size(); ++n) {
+  Eigen::Matrix<double, 1, 1> in;
+  return detail::regenerate_after_delay(t, y, d, source.layout().size, regen, [&](std::size_t n, Eigen::VectorXd& slot) {
     in[0] = y[n];
     source.update(in, t[n]);
-    ring[n % ring.size()] = source.coefficients().col(0);
-    if (static_cast<int>(n) < d) {
-      r.compensated[n] = y[0];
-      continue;
-    }
-    const std::size_t s = n - d;
-    regen.receive(ring[s % ring.size()], t[s]);
-    regen.output(t[n], out);
-    r.compensated[n] = out[0];
-  }
-  return r;
+    slot = source.coefficients().col(0);
+  });
 }
 
 /// NRMSE of a result against the truth over t ≥ t[0] + warmup_s (and n ≥ d).
