@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -152,6 +155,80 @@ TEST(DelayLine, OrdersByArrivalAndCountsOverflow) {
       EXPECT_EQ(out, k);
     }
   }
+}
+
+// The ring grows in place (64 slots, doubling up to the capacity): against a plain sorted list
+// with random arrival times, bursts that cross every growth step, a capacity that is not a power
+// of two and messages that own memory, the line delivers the same messages in the same order and
+// drops the same ones.
+TEST(DelayLine, GrowsInPlaceAndMatchesASortedReference) {
+  for (const std::size_t capacity : {std::size_t{1}, std::size_t{3}, std::size_t{64}, std::size_t{65}, std::size_t{300},
+                                     std::size_t{1024}}) {
+    DelayLine<std::string> line(capacity);
+    std::vector<std::pair<double, std::string>> ref;  // arrival order, stable
+    std::uint64_t ref_overflows = 0;
+    std::mt19937_64 rng(capacity);
+    std::uniform_real_distribution<double> delay(0.0, 0.2);
+    std::uniform_int_distribution<int> burst(0, 40);
+    double now = 0;
+    std::size_t max_in_flight = 0;
+    for (int step = 0; step < 400; ++step) {
+      const int n = (step % 50 < 25) ? burst(rng) : burst(rng) / 8;  // fill, then drain
+      for (int i = 0; i < n; ++i) {
+        const double arrival = now + delay(rng);
+        const std::string msg = "message number " + std::to_string(step * 100 + i) + " with a long enough body";
+        const bool pushed = line.push(msg, arrival);
+        if (ref.size() == capacity) {
+          ++ref_overflows;
+          EXPECT_FALSE(pushed);
+        } else {
+          EXPECT_TRUE(pushed);
+          auto it = std::upper_bound(ref.begin(), ref.end(), arrival,
+                                     [](double a, const auto& e) { return a < e.first; });
+          ref.insert(it, {arrival, msg});
+        }
+        max_in_flight = std::max(max_in_flight, ref.size());
+      }
+      now += 0.01;
+      std::vector<std::string> got;
+      line.deliver(now, [&](const std::string& m, double) { got.push_back(m); });
+      std::vector<std::string> want;
+      while (!ref.empty() && ref.front().first <= now) {
+        want.push_back(ref.front().second);
+        ref.erase(ref.begin());
+      }
+      ASSERT_EQ(got, want) << "capacity " << capacity << " step " << step;
+      ASSERT_EQ(line.size(), ref.size());
+    }
+    EXPECT_EQ(line.overflows(), ref_overflows);
+    EXPECT_LE(line.slots_in_use(), capacity);
+    // Only what was in flight was ever constructed: at most the next doubling past it.
+    EXPECT_LE(line.slots_in_use(), std::max<std::size_t>(64, 2 * max_in_flight)) << "capacity " << capacity;
+    if (capacity >= 300) EXPECT_GT(line.slots_in_use(), 64u) << "the bursts should have widened the ring";
+  }
+}
+
+TEST(DelayLine, WideningDoesNotAllocateAndKeepsOrder) {
+  DelayLine<int> line(2048);
+  EXPECT_EQ(line.slots_in_use(), 64u);
+  for (int i = 0; i < 200; ++i) PHASELEAD_EXPECT_NO_ALLOC(line.push(i, 1.0 - 1e-3 * (i % 7)));
+  EXPECT_EQ(line.slots_in_use(), 256u);
+  EXPECT_EQ(line.capacity(), 2048u);
+  int out = 0, prev_key = -1;
+  double prev = -1;
+  for (int i = 0; i < 200; ++i) {
+    double arrival = 0;
+    ASSERT_TRUE(line.pop_ready(2.0, out, &arrival));
+    EXPECT_GE(arrival, prev);
+    if (arrival == prev) EXPECT_GT(out, prev_key);  // equal arrivals keep send order
+    prev = arrival;
+    prev_key = out;
+  }
+  DelayLine<int> moved(std::move(line));
+  EXPECT_EQ(moved.capacity(), 2048u);
+  EXPECT_TRUE(moved.push(7, 0.0));
+  EXPECT_TRUE(moved.pop_ready(0.0, out));
+  EXPECT_EQ(out, 7);
 }
 
 TEST(SimulatedChannel, ConstantDelayDeliversOnTime) {
