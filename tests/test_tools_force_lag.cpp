@@ -1,7 +1,8 @@
 // The simulator summary's force lag (src/sim/force_lag.cpp): the lag that maximises the
-// correlation, found with four lags per pass, is the one the one-lag-per-pass search finds, bit
-// for bit, on random signals and windows that cut the lag ranges at both ends; a planted delay
-// is found exactly.
+// correlation, found with eight (AVX2) or four lags per pass and running sums kept only where the
+// lags read them, is the one the one-lag-per-pass search finds, bit for bit, on random signals and
+// windows that cut the lag ranges at both ends; the recorder that keeps only the samples the two
+// window searches read gives the search of the whole signals; a planted delay is found exactly.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,10 +11,13 @@
 #include <vector>
 
 #include "sim/force_lag.hpp"
+#include "sim/force_lag_recorder.hpp"
 
 namespace {
 
 using phaselead::tools::sim::best_lag;
+using phaselead::tools::sim::best_lag_portable;
+using phaselead::tools::sim::ForceLagRecorder;
 
 // The search as it was before the four-lag passes: every lag alone, the same four partial sums.
 double best_lag_one_per_pass(const std::vector<double>& x, const std::vector<double>& y, std::size_t i0,
@@ -73,8 +77,9 @@ TEST(ForceLag, FourLagsPerPassEqualOneLagPerPass) {
       // Windows from the very start (lags cut at a), to the end (cut at b), in the middle, empty.
       const std::size_t windows[][2] = {{0, n}, {0, n / 2}, {n / 3, n}, {n / 4, 3 * n / 4}, {n / 2, n / 2}, {5, n + 40}};
       for (const auto& w : windows) {
-        EXPECT_EQ(best_lag(x, y, w[0], w[1], dt), best_lag_one_per_pass(x, y, w[0], w[1], dt))
-            << "n " << n << " window " << w[0] << ".." << w[1];
+        const double want = best_lag_one_per_pass(x, y, w[0], w[1], dt);
+        EXPECT_EQ(best_lag(x, y, w[0], w[1], dt), want) << "n " << n << " window " << w[0] << ".." << w[1];
+        EXPECT_EQ(best_lag_portable(x, y, w[0], w[1], dt), want) << "n " << n << " window " << w[0] << ".." << w[1];
         ++checked;
       }
     }
@@ -96,6 +101,50 @@ TEST(ForceLag, FindsAPlantedDelay) {
     }
     EXPECT_NEAR(best_lag(x, y, 500, 5500, 1e-3), d * 1e-3, 1e-12) << "delay " << d;
   }
+}
+
+// The recorder sees the samples one by one and keeps only what the two searches read; its lags
+// equal the searches over the whole signals (windows as the simulator makes them: the second
+// starts where the first ends; also a first window that is empty, windows at both ends of the run,
+// and a run that ends before the announced number of samples).
+TEST(ForceLag, RecorderEqualsTheSearchOfTheWholeSignals) {
+  std::mt19937_64 rng(19);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const double dt = 1e-3;
+  int checked = 0;
+  for (const std::size_t n : {400u, 2000u, 6001u}) {
+    std::vector<double> env(n), applied(n), reflected(n);
+    double lp = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      env[i] = (lp = 0.9 * lp + noise(rng));
+      applied[i] = (i >= 70 ? env[i - 70] : 0.0) + 0.3 * noise(rng);
+      reflected[i] = noise(rng);
+    }
+    const std::size_t cases[][4] = {{0, n / 2, n / 2, n}, {n / 4, n / 2, n / 2, 3 * n / 4}, {n / 2, n / 2, n / 2, n},
+                                    {10, 10 + n / 3, n / 3 + 200, n}, {0, 0, 0, n}};
+    for (const auto& c : cases) {
+      for (const std::size_t produced : {n, n - 50}) {  // the second: the run stops early
+        ForceLagRecorder rec({{{c[0], c[1]}, {c[2], c[3]}}}, n, dt);
+        for (std::size_t i = 0; i < produced; ++i) rec.add(env[i], applied[i], reflected[i]);
+        rec.finish();
+        const std::vector<double> e(env.begin(), env.begin() + static_cast<long>(produced));
+        const std::vector<double> a(applied.begin(), applied.begin() + static_cast<long>(produced));
+        const std::vector<double> r(reflected.begin(), reflected.begin() + static_cast<long>(produced));
+        for (std::size_t w = 0; w < 2; ++w) {
+          const std::size_t i0 = c[2 * w], i1 = c[2 * w + 1];
+          EXPECT_EQ(rec.lags(w).applied_s, best_lag(e, a, i0, i1, dt)) << "n " << n << " window " << i0 << ".." << i1;
+          EXPECT_EQ(rec.lags(w).reflected_s, best_lag(e, r, i0, i1, dt)) << "n " << n << " window " << i0 << ".." << i1;
+          ++checked;
+        }
+      }
+    }
+    // The planted 70-sample lag is what the recorder reports for a window that sees it.
+    ForceLagRecorder rec({{{n / 4, n / 2}, {n / 2, n}}}, n, dt);
+    for (std::size_t i = 0; i < n; ++i) rec.add(env[i], applied[i], reflected[i]);
+    rec.finish();
+    EXPECT_NEAR(rec.lags(1).applied_s, 0.070, 1e-12) << "n " << n;
+  }
+  EXPECT_EQ(checked, 60);
 }
 
 }  // namespace

@@ -24,7 +24,7 @@
 #include "config/progress.hpp"
 #include "config/delay_config.hpp"
 #include "sim/contact_report.hpp"
-#include "sim/force_lag.hpp"
+#include "sim/force_lag_recorder.hpp"
 
 #include <unistd.h>
 
@@ -125,11 +125,13 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   std::optional<ChunkedTextWriter> wlog;
   if (wcsv.f) wlog.emplace(wcsv.f);
   bool wheader = false;
-  std::vector<double> f_env, f_applied, f_reflected;  // for the lag analysis (tools code: allocation is fine)
-  const auto nticks = static_cast<std::size_t>(std::llround(cfg.duration_s / cfg.dt)) + 1;
-  f_env.reserve(nticks);
-  f_applied.reserve(nticks);
-  f_reflected.reserve(nticks);
+  // The summary's force lags (tools code: allocation is fine), before and after switch-on.
+  const auto nticks = static_cast<std::size_t>(sim.steps());
+  const auto idx = [&](double t) {
+    return static_cast<std::size_t>(std::clamp(std::llround(t / cfg.dt), 0LL, static_cast<long long>(nticks)));
+  };
+  ForceLagRecorder lag({{{idx(m.before().t0), idx(m.before().t1)}, {idx(m.after().t0), idx(m.after().t1)}}}, nticks,
+                       cfg.dt);
   const auto t0 = std::chrono::steady_clock::now();
   std::int64_t n = 0;
   while (!sim.done()) {
@@ -137,9 +139,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
     m.add(x);
     contact.add(x);
     if (x.t >= window_switch_s - 1e-9) nrmse_on.add(x.t, x.f_env, x.f_compensated, x.f_received);
-    f_env.push_back(x.f_env);
-    f_applied.push_back(x.f_applied);
-    f_reflected.push_back(x.compensator_on ? x.f_compensated : x.f_received);
+    lag.add(x.f_env, x.f_applied, x.compensator_on ? x.f_compensated : x.f_received);
     if (log && n % out.csv_every == 0) log->add(x);
     const Rbmflc<double, 1, Eigen::Dynamic>* dec = nullptr;
     if (auto* op = sim.leader_station().one_port()) dec = &op->decomposer();
@@ -175,15 +175,12 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
       {"force_error", num(percent_change(m.before().force_error.value(), m.after().force_error.value()))},
       {"activation", num(percent_change(m.before().activation.value(), m.after().activation.value()))}};
   {
-    auto idx = [&](double t) {
-      return static_cast<std::size_t>(std::clamp(std::llround(t / cfg.dt), 0LL, static_cast<long long>(f_env.size())));
-    };
-    auto lags = [&](const BilateralMetrics::Window& w) {
-      return json{{"applied_ms", 1e3 * best_lag(f_env, f_applied, idx(w.t0), idx(w.t1), cfg.dt)},
-                  {"before_stabilizer_ms", 1e3 * best_lag(f_env, f_reflected, idx(w.t0), idx(w.t1), cfg.dt)}};
+    lag.finish();
+    auto lags = [&](std::size_t w) {
+      return json{{"applied_ms", 1e3 * lag.lags(w).applied_s}, {"before_stabilizer_ms", 1e3 * lag.lags(w).reflected_s}};
     };
     j["force_lag"] = {{"note", "lag of the leader force behind the environment force maximising their correlation"},
-                      {"before", lags(m.before())}, {"after", lags(m.after())}};
+                      {"before", lags(0)}, {"after", lags(1)}};
   }
   j["contact"] = contact_json(contact);
   j["per_second"] = {{"force_error_index", m.force_error_per_second()},
