@@ -481,8 +481,11 @@ elif case == "hostile_junk_flood":
     print(f"real follower messages missing at the leader {lm} (model losses {N['follower_to_leader']['lost_by_model']})")
     if udp["RcvbufErrors"] == 0:
         assert lm == N["follower_to_leader"]["lost_by_model"], "real messages lost without a kernel drop"
-    else:  # the machine could not keep up (other load): the loss is real, so it must be named
-        assert lm > N["follower_to_leader"]["lost_by_model"], "kernel drops but no missing message counted"
+    else:  # the machine could not keep up (other load). A drop may have hit junk or a socket that
+        # ignores the channel (every receiver gets every multicast packet), so it need not lose a
+        # real message; but every real message missing must be one the kernel dropped.
+        lost = N["follower_to_leader"]["lost_by_model"]
+        assert lost <= lm <= lost + udp["RcvbufErrors"], "real messages missing beyond what the kernel dropped"
         open(f"{d}/kernel_dropped", "w").write(str(udp["RcvbufErrors"]))
     assert junk + udp["RcvbufErrors"] >= int(open(f"{d}/flood_packets").read()), "part of the flood is not accounted for"
     assert N["follower_to_leader"]["forwarded"] <= c["accepted"], "junk forwarded"
