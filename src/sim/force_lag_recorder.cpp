@@ -14,6 +14,7 @@ ForceLagRecorder::ForceLagRecorder(std::array<Window, 2> windows, std::size_t n,
   applied_.reserve(need);
   reflected_.reserve(need);
   base_ = first_of(0);
+  set_end();
   search_ready();  // an empty window needs no sample
 }
 
@@ -25,7 +26,7 @@ std::size_t ForceLagRecorder::end_of(std::size_t w) const {
 }
 
 void ForceLagRecorder::add(double f_env, double f_applied, double f_reflected) {
-  if (current_ < windows_.size() && next_ >= base_ && next_ < end_of(current_)) {
+  if (next_ >= base_ && next_ < end_) {
     env_.push_back(f_env);
     applied_.push_back(f_applied);
     reflected_.push_back(f_reflected);
@@ -37,13 +38,14 @@ void ForceLagRecorder::add(double f_env, double f_applied, double f_reflected) {
 // Searches every window whose samples are all in (or, once finished, all there will be), then
 // moves the buffers to the next window's first sample.
 void ForceLagRecorder::search_ready() {
-  while (current_ < windows_.size() && (next_ >= end_of(current_) || next_ >= n_)) {
+  while (current_ < windows_.size() && (next_ >= end_ || next_ >= n_)) {
     const Window& win = windows_[current_];
     const std::size_t nx = std::min(n_, next_);  // the samples the run produced
     const LagSamples s_applied{env_.data(), base_, nx, applied_.data(), base_, nx};
     const LagSamples s_reflected{env_.data(), base_, nx, reflected_.data(), base_, nx};
     lags_[current_] = {best_lag(s_applied, win.i0, win.i1, dt_), best_lag(s_reflected, win.i0, win.i1, dt_)};
     ++current_;
+    set_end();
     if (current_ == windows_.size()) break;
     const std::size_t next_base = first_of(current_);
     const std::size_t drop = std::min(env_.size(), next_base > base_ ? next_base - base_ : 0);
@@ -55,6 +57,7 @@ void ForceLagRecorder::search_ready() {
 
 void ForceLagRecorder::finish() {
   n_ = std::min(n_, next_);
+  set_end();
   search_ready();
 }
 

@@ -35,10 +35,11 @@ class ForceLagRecorder {
   std::size_t first_of(std::size_t w) const;  // first sample window w's search reads
   std::size_t end_of(std::size_t w) const;    // one past its last
   void search_ready();
+  void set_end() { end_ = current_ < windows_.size() ? end_of(current_) : 0; }
 
   std::array<Window, 2> windows_;
   std::array<Lags, 2> lags_{};
-  std::size_t n_, next_ = 0, current_ = 0, base_ = 0;
+  std::size_t n_, next_ = 0, current_ = 0, base_ = 0, end_ = 0;  // end_: end_of(current_)
   double dt_;
   std::vector<double> env_, applied_, reflected_;
 };
