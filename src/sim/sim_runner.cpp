@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <future>
+#include <thread>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -216,15 +218,45 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
 
 json run_bilateral(const Scenario& s, const RunOutputs& out) {
   const auto& cfg = s.bilateral;
-  double wall = 0;
-  json j = run_bilateral_once(s, cfg, out, cfg.leader_station.switch_on_s, &wall);
-  j["timing"] = {{"wall_s", wall}, {"simulated_s", cfg.duration_s}, {"realtime_factor", cfg.duration_s / wall}};
-  if (s.paired_baseline && cfg.leader_station.mode != CompensatorMode::none &&
-      cfg.leader_station.switch_on_s < cfg.duration_s) {
+  // The references (the same seed with the compensator never on; the oracle) are independent
+  // runs of their own configurations: they run on their own threads while this one runs the
+  // scenario, each with its own state, so every number is the one a sequential run gives.
+  const bool paired = s.paired_baseline && cfg.leader_station.mode != CompensatorMode::none &&
+                      cfg.leader_station.switch_on_s < cfg.duration_s;
+  // With fewer than three cores the oracle runs here after the scenario (the baseline beside it).
+  std::future<json> baseline, oracle;
+  if (paired) {
     BilateralSimConfig base = cfg;
     base.leader_station.switch_on_s = std::numeric_limits<double>::infinity();
-    double w2 = 0;
-    const json b = run_bilateral_once(s, base, {}, cfg.leader_station.switch_on_s, &w2);
+    BilateralSimConfig orc = cfg;
+    orc.leader_station.mode = orc.follower_station.mode = CompensatorMode::none;
+    orc.oracle_force = true;
+    const double t_on = cfg.leader_station.switch_on_s;
+    const auto run = [&s, t_on](const BilateralSimConfig& c) {
+      double w = 0;
+      return run_bilateral_once(s, c, {}, t_on, &w);
+    };
+    if (s.oracle && std::thread::hardware_concurrency() >= 3) {
+      baseline = std::async(std::launch::async, run, base);
+      oracle = std::async(std::launch::async, run, orc);
+    } else {
+      baseline = std::async(std::launch::async, run, base);
+      if (s.oracle) oracle = std::async(std::launch::deferred, run, orc);  // here, after the scenario
+    }
+  }
+  double wall = 0;
+  json j;
+  try {
+    j = run_bilateral_once(s, cfg, out, cfg.leader_station.switch_on_s, &wall);
+  } catch (...) {
+    // Never leave a reference running on a thread (a deferred one has not started: it never will).
+    for (auto* f : {&baseline, &oracle})
+      if (f->valid() && f->wait_for(std::chrono::seconds(0)) != std::future_status::deferred) f->wait();
+    throw;
+  }
+  j["timing"] = {{"wall_s", wall}, {"simulated_s", cfg.duration_s}, {"realtime_factor", cfg.duration_s / wall}};
+  if (paired) {
+    const json b = baseline.get();
     const double fe_on = j["after"]["force_error_index"].get<double>();
     const double act_on = j["after"]["activation_index"].get<double>();
     const double fe_off = b["after"]["force_error_index"].get<double>();
@@ -235,14 +267,7 @@ json run_bilateral(const Scenario& s, const RunOutputs& out) {
                    {"baseline_energy_balance", b["energy_balance"]},
                    {"change_pct", {{"force_error", num(percent_change(fe_off, fe_on))},
                                    {"activation", num(percent_change(act_off, act_on))}}}};
-    if (s.oracle) {
-      BilateralSimConfig orc = cfg;
-      orc.leader_station.mode = orc.follower_station.mode = CompensatorMode::none;
-      orc.oracle_force = true;
-      double w3 = 0;
-      const json o = run_bilateral_once(s, orc, {}, cfg.leader_station.switch_on_s, &w3);
-      j["oracle"] = oracle_json(o, fe_off, act_off, fe_on, act_on);
-    }
+    if (oracle.valid()) j["oracle"] = oracle_json(oracle.get(), fe_off, act_off, fe_on, act_on);
   }
   return j;
 }
