@@ -39,6 +39,8 @@ constexpr std::array kRanges{
     KeyRange{"operator", "damping",       0.0,     1e5,      true,  false, "N s/m"},
     KeyRange{"operator", "stiffness",     0.0,     1e7,      false, false, "N/m"},
     KeyRange{"operator", "eop",           0.0,     1e5,      false, false, "N s/m"},
+    KeyRange{"operator", "home",          -2.0,    2.0,      false, false, "m"},
+    KeyRange{"operator", "start",         -2.0,    2.0,      false, false, "m"},
     KeyRange{"operator", "target_min",    0.0,     2.0,      true,  false, "m"},
     KeyRange{"operator", "target_max",    0.0,     2.0,      true,  false, "m"},
     KeyRange{"operator", "switch_hz_min", 0.0,     100.0,    true,  false, "Hz"},

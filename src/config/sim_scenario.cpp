@@ -107,6 +107,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     r.number("damping", o.damping);
     r.number("stiffness", o.stiffness);
     r.number("eop", o.eop);
+    r.number("home", o.intention.home);
+    r.number("start", o.intention.start);
     r.number("target_min", o.intention.target_min);
     r.number("target_max", o.intention.target_max);
     r.number("switch_hz_min", o.intention.switch_hz_min);

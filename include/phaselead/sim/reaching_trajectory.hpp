@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -18,6 +19,7 @@ struct ReachingParams {
   double switch_hz_max = 1.50;    ///< [Hz] fastest target switching
   double move_fraction = 0.8;     ///< fraction of each switching period spent moving (rest: dwell)
   std::uint64_t seed = 1;         ///< RNG seed: same seed, same trajectory
+  double start = std::numeric_limits<double>::quiet_NaN();  ///< [m] where the first move starts (NaN: home)
 
   void validate() const {
     if (!(target_min > 0.0 && target_max >= target_min))
@@ -41,7 +43,7 @@ class ReachingTrajectory {
  public:
   explicit ReachingTrajectory(const ReachingParams& p = {}) : p_(p), rng_(p.seed) {
     p_.validate();
-    from_ = p_.home;
+    from_ = std::isnan(p_.start) ? p_.home : p_.start;
     to_ = draw_target();
     seg_start_ = 0.0;
     seg_len_ = draw_period();
