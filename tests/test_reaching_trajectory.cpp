@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "phaselead/sim/reaching_trajectory.hpp"
 
@@ -63,6 +64,17 @@ TEST(ReachingTrajectory, StartIsWhereTheFirstMoveBegins) {
   }
   EXPECT_GE(peak, 0.23 + 0.01);
   EXPECT_LE(peak, 0.23 + 0.06);
+}
+
+TEST(ReachingTrajectory, RejectsANonFiniteHomeOrStart) {
+  ReachingParams p;
+  p.start = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(ReachingTrajectory{p}, std::invalid_argument);
+  p.start = 0.1;
+  p.home = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(ReachingTrajectory{p}, std::invalid_argument);
+  p.home = 0.0;
+  EXPECT_NO_THROW(ReachingTrajectory{p});
 }
 
 }  // namespace

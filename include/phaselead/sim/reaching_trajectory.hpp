@@ -28,6 +28,8 @@ struct ReachingParams {
       throw std::invalid_argument("reaching: need 0 < switch_hz_min <= switch_hz_max");
     if (!(move_fraction > 0.0 && move_fraction <= 1.0))
       throw std::invalid_argument("reaching: move_fraction must be in (0, 1]");
+    if (!std::isfinite(home) || std::isinf(start))
+      throw std::invalid_argument("reaching: home must be finite and start finite or NaN (= home)");
   }
 };
 
