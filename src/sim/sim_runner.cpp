@@ -27,6 +27,8 @@
 #include "config/delay_config.hpp"
 #include "sim/contact_report.hpp"
 #include "sim/force_lag_recorder.hpp"
+#include "sim/sim_output_file.hpp"
+#include "sim/sim_unilateral.hpp"
 
 #include <unistd.h>
 
@@ -39,42 +41,6 @@ namespace phaselead::tools::sim {
 using nlohmann::json;
 
 namespace {
-
-// A CSV streamed during the run: written to "<path>.tmp.<pid>", renamed over `path` by commit()
-// once every byte is on disk (config/atomic_write.hpp's rule); an error or an exception leaves
-// no cut file under the final name.
-struct File {
-  std::FILE* f = nullptr;
-  std::string path, tmp;
-  explicit File(const std::string& p) : path(p) {
-    if (path.empty()) return;
-    std::error_code ec;
-    const auto dir = std::filesystem::path(path).parent_path();
-    if (!dir.empty()) std::filesystem::create_directories(dir, ec);
-    tmp = fmt::format("{}.tmp.{}", path, ::getpid());
-    f = std::fopen(tmp.c_str(), "w");
-    if (!f) throw ToolError(fmt::format("cannot write '{}'", path));
-    std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
-  }
-  void commit() {
-    if (!f) return;
-    const bool ok = !std::ferror(f) && std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-    const bool closed = std::fclose(f) == 0;
-    f = nullptr;
-    if (!ok || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw ToolError(fmt::format("{}: write failed: {} (nothing written under this name)", path, std::strerror(errno)));
-    }
-  }
-  ~File() {
-    if (f) {
-      std::fclose(f);
-      std::remove(tmp.c_str());
-    }
-  }
-  File(const File&) = delete;
-  File& operator=(const File&) = delete;
-};
 
 json toml_json(const toml::table& t) {
   std::ostringstream ss;
@@ -90,26 +56,6 @@ json window_json(const BilateralMetrics::Window& w) {
           {"activation_index", num(w.activation.value())}};
 }
 
-// The weights CSV: "t,w0,w1,..." then rows "%.4f" of t and "%.6g" of each weight.
-void write_weights_header(ChunkedTextWriter& out, int kernel_size) {
-  out.put('t');
-  for (int k = 0; k < kernel_size; ++k) {
-    out.put(",w");
-    out.put_integer(k);
-  }
-  out.put('\n');
-}
-
-template <class Weights>
-void write_weights_row(ChunkedTextWriter& out, double t, const Weights& w) {
-  out.put_fixed(t, 4);
-  for (int k = 0; k < w.rows(); ++k) {
-    out.put(',');
-    out.put_general(static_cast<double>(w(k, 0)), 6);
-  }
-  out.put('\n');
-}
-
 json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const RunOutputs& out,
                         double window_switch_s, double* wall_s) {
   BilateralSim<double, 1> sim(cfg);
@@ -121,7 +67,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   cp.t1 = m.after().t1;
   ContactMetrics contact(cp);
   NrmseAccumulator nrmse_on(0.0, window_switch_s);
-  File csv(out.csv), wcsv(out.weights_csv);
+  StreamedFile csv(out.csv), wcsv(out.weights_csv);
   std::optional<LogCsvWriter<BilateralSample>> log;
   if (csv.f) log.emplace(csv.f);
   std::optional<ChunkedTextWriter> wlog;
@@ -216,33 +162,31 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   return j;
 }
 
+BilateralSimConfig reference_config(const BilateralSimConfig& cfg, Reference which) {
+  BilateralSimConfig c = cfg;
+  if (which == Reference::baseline) {
+    c.leader_station.switch_on_s = std::numeric_limits<double>::infinity();
+  } else {
+    c.leader_station.mode = c.follower_station.mode = CompensatorMode::none;
+    c.oracle_force = true;
+  }
+  return c;
+}
+
 json run_bilateral(const Scenario& s, const RunOutputs& out) {
   const auto& cfg = s.bilateral;
   // The references (the same seed with the compensator never on; the oracle) are independent
   // runs of their own configurations: they run on their own threads while this one runs the
   // scenario, each with its own state, so every number is the one a sequential run gives.
-  const bool paired = s.paired_baseline && cfg.leader_station.mode != CompensatorMode::none &&
-                      cfg.leader_station.switch_on_s < cfg.duration_s;
+  const bool paired = s.paired_baseline && has_references(s);
   // With fewer than three cores the oracle runs here after the scenario (the baseline beside it).
   std::future<json> baseline, oracle;
   if (paired) {
-    BilateralSimConfig base = cfg;
-    base.leader_station.switch_on_s = std::numeric_limits<double>::infinity();
-    BilateralSimConfig orc = cfg;
-    orc.leader_station.mode = orc.follower_station.mode = CompensatorMode::none;
-    orc.oracle_force = true;
-    const double t_on = cfg.leader_station.switch_on_s;
-    const auto run = [&s, t_on](const BilateralSimConfig& c) {
-      double w = 0;
-      return run_bilateral_once(s, c, {}, t_on, &w);
-    };
-    if (s.oracle && std::thread::hardware_concurrency() >= 3) {
-      baseline = std::async(std::launch::async, run, base);
-      oracle = std::async(std::launch::async, run, orc);
-    } else {
-      baseline = std::async(std::launch::async, run, base);
-      if (s.oracle) oracle = std::async(std::launch::deferred, run, orc);  // here, after the scenario
-    }
+    const auto run = [&s](Reference which) { return run_bilateral_reference(s, which); };
+    baseline = std::async(std::launch::async, run, Reference::baseline);
+    if (s.oracle)
+      oracle = std::async(std::thread::hardware_concurrency() >= 3 ? std::launch::async : std::launch::deferred, run,
+                          Reference::oracle);  // deferred: here, after the scenario
   }
   double wall = 0;
   json j;
@@ -257,102 +201,41 @@ json run_bilateral(const Scenario& s, const RunOutputs& out) {
   j["timing"] = {{"wall_s", wall}, {"simulated_s", cfg.duration_s}, {"realtime_factor", cfg.duration_s / wall}};
   if (paired) {
     const json b = baseline.get();
-    const double fe_on = j["after"]["force_error_index"].get<double>();
-    const double act_on = j["after"]["activation_index"].get<double>();
-    const double fe_off = b["after"]["force_error_index"].get<double>();
-    const double act_off = b["after"]["activation_index"].get<double>();
-    j["paired"] = {{"note", "same seed, compensator never switched on; same after-window"},
-                   {"baseline_after", b["after"]},
-                   {"baseline_contact", b["contact"]},
-                   {"baseline_energy_balance", b["energy_balance"]},
-                   {"change_pct", {{"force_error", num(percent_change(fe_off, fe_on))},
-                                   {"activation", num(percent_change(act_off, act_on))}}}};
-    if (oracle.valid()) j["oracle"] = oracle_json(oracle.get(), fe_off, act_off, fe_on, act_on);
-  }
-  return j;
-}
-
-json run_unilateral(const Scenario& s, const RunOutputs& out) {
-  const auto& u = s.unilateral;
-  struct Msg {
-    double y = 0;
-    std::int64_t utime = 0, seq = 0;
-  };
-  SimulatedChannel<Msg> ch(u.delay, 4096);
-  OnePortCompensator<double, 1, Eigen::Dynamic> comp(u.compensator);
-  SourceTimeError time_error(u.time_error);
-  ReachingTrajectory traj(u.signal);
-  std::mt19937_64 rng(u.signal.seed * 7919 + 5);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  NrmseAccumulator nrmse(s.warmup_s);
-  File csv(out.csv), wcsv(out.weights_csv);
-  std::optional<ChunkedTextWriter> log, wlog;
-  if (csv.f) {
-    log.emplace(csv.f);
-    log->put("t,y,delayed,compensated,err_delayed,err_compensated,delay_ms\n");
-  }
-  if (wcsv.f) {
-    wlog.emplace(wcsv.f);
-    write_weights_header(*wlog, comp.decomposer().kernel_size());
-  }
-  const auto steps = static_cast<std::int64_t>(std::llround(u.duration_s / u.dt));
-  double latest = nan(), latest_ts = 0.0;
-  Eigen::Matrix<double, 1, 1> yl;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (std::int64_t n = 0; n <= steps; ++n) {
-    const double t = n * u.dt;
-    const double y = traj.at(t).position;
-    const double ym = y + (u.noise_std > 0 ? u.noise_std * noise(rng) : 0.0);
-    ch.send(Msg{ym, to_utime(t), n}, t);
-    ch.deliver(t + 1e-9, [&](const Msg& m, double) {
-      Eigen::Matrix<double, 1, 1> v;
-      v[0] = m.y;
-      const double ts = from_utime(m.utime);
-      comp.receive(v, u.time_error.active() ? ts - time_error.at(ts) : ts, m.seq, t);
-      latest = m.y;
-      latest_ts = from_utime(m.utime);
-    });
-    if (std::isnan(latest)) {  // before the first sample: output the first value it will see
-      yl[0] = ym;
-      latest = ym;
+    if (oracle.valid()) {
+      const json o = oracle.get();
+      add_references(j, b, &o);
     } else {
-      comp.output(t, yl);
-    }
-    nrmse.add(t, y, yl[0], latest);
-    if (log) {  // "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g"
-      log->put_fixed(t, 3);
-      for (const double v : {y, latest, yl[0], latest - y, yl[0] - y}) {
-        log->put(',');
-        log->put_general(v, 6);
-      }
-      log->put(',');
-      log->put_general(1e3 * (t - latest_ts), 4);
-      log->put('\n');
-    }
-    if (wlog && n % out.weights_every == 0) write_weights_row(*wlog, t, comp.decomposer().weights());
-    if (out.on_unilateral_tick) {
-      const auto& w = comp.decomposer().weights();
-      out.on_unilateral_tick(UnilateralTick{t, y, latest, yl[0], t - latest_ts},
-                             std::span<const double>(w.data(), w.rows()));
+      add_references(j, b, nullptr);
     }
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  log.reset();
-  wlog.reset();
-  csv.commit();
-  wcsv.commit();
-  json j;
-  j["nrmse"] = num(nrmse.nrmse());
-  j["rmse_compensated_m"] = num(nrmse.rmse_compensated());
-  j["rmse_delayed_m"] = num(nrmse.rmse_delayed());
-  j["warmup_s"] = s.warmup_s;
-  j["dropped"] = ch.model().dropped();
-  j["timing"] = {{"wall_s", wall}, {"simulated_s", u.duration_s}, {"realtime_factor", u.duration_s / wall}};
-  j["note"] = "one-port; with a constant delay and xi = 1 the two-port output is identical (SPEC §3)";
   return j;
 }
 
 }  // namespace
+
+bool has_references(const Scenario& s) {
+  const auto& ls = s.bilateral.leader_station;
+  return s.mode == ScenarioMode::bilateral && ls.mode != CompensatorMode::none && ls.switch_on_s < s.bilateral.duration_s;
+}
+
+json run_bilateral_reference(const Scenario& s, Reference which) {
+  double w = 0;
+  return run_bilateral_once(s, reference_config(s.bilateral, which), {}, s.bilateral.leader_station.switch_on_s, &w);
+}
+
+void add_references(json& j, const json& b, const json* oracle) {
+  const double fe_on = j["after"]["force_error_index"].get<double>();
+  const double act_on = j["after"]["activation_index"].get<double>();
+  const double fe_off = b["after"]["force_error_index"].get<double>();
+  const double act_off = b["after"]["activation_index"].get<double>();
+  j["paired"] = {{"note", "same seed, compensator never switched on; same after-window"},
+                 {"baseline_after", b["after"]},
+                 {"baseline_contact", b["contact"]},
+                 {"baseline_energy_balance", b["energy_balance"]},
+                 {"change_pct", {{"force_error", num(percent_change(fe_off, fe_on))},
+                                 {"activation", num(percent_change(act_off, act_on))}}}};
+  if (oracle) j["oracle"] = oracle_json(*oracle, fe_off, act_off, fe_on, act_on);
+}
 
 json run_scenario(const Scenario& s, const RunOutputs& out) {
   json j;

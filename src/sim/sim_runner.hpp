@@ -31,6 +31,19 @@ struct RunOutputs {
 /// Runs one scenario (bilateral or unilateral) and returns its summary.
 nlohmann::json run_scenario(const Scenario& s, const RunOutputs& out = {});
 
+/// The references of a bilateral scenario: the same seed with the compensator never switched on
+/// (the paired baseline) and the oracle (the leader receives the current environment force from
+/// switch-on; no compensator). run_scenario runs them beside the scenario when [analysis] asks.
+/// Neither depends on the compensator's parameters (one that never switches on changes nothing;
+/// the oracle runs none), so a tuner may run each once per seed and operator.
+enum class Reference { baseline, oracle };
+/// True when the scenario has references: bilateral, a compensator, switched on during the run.
+bool has_references(const Scenario& s);
+/// One reference's run summary (the results of run_scenario without timing).
+nlohmann::json run_bilateral_reference(const Scenario& s, Reference which);
+/// Adds "paired" (and, given the oracle's run, "oracle") to a bilateral run's results.
+void add_references(nlohmann::json& results, const nlohmann::json& baseline, const nlohmann::json* oracle);
+
 /// "metric | paper | ours" lines for a summary (empty when the paper reports nothing).
 std::string format_table(const Scenario& s, const nlohmann::json& summary);
 
