@@ -31,20 +31,46 @@ std::vector<std::string> overrides_for(const std::vector<double>& x) {
           fmt::format("rbmflc.rho_alpha={:.6g}", x[4]),       fmt::format("rbmflc.delta={:.6g}", std::pow(10.0, x[5]))};
 }
 
+namespace {
+// The overrides a reference's run depends on: all but the tuned parameters (overrides_for).
+std::string reference_key(const sim::Scenario& sc, const std::vector<std::string>& overrides, sim::Reference which) {
+  std::string key = sc.path + (which == sim::Reference::baseline ? "\nbaseline" : "\noracle");
+  for (const auto& o : overrides)
+    if (o.rfind("compensator.xi=", 0) != 0 && o.rfind("rbmflc.", 0) != 0) key += "\n" + o;
+  return key;
+}
+}  // namespace
+
+const json& ReferenceRuns::get(const sim::Scenario& sc, const std::vector<std::string>& overrides, sim::Reference which) {
+  const std::string key = reference_key(sc, overrides, which);
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto& slot = runs_[key];
+  if (!slot) slot = std::make_unique<json>(sim::run_bilateral_reference(sc, which));
+  return *slot;
+}
+
+std::size_t ReferenceRuns::runs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return runs_.size();
+}
+
 Score score(const std::string& scenario, const std::vector<std::string>& overrides,
-            const std::vector<std::uint64_t>& seeds, bool oracle) {
+            const std::vector<std::uint64_t>& seeds, bool oracle, ReferenceRuns* refs) {
   Score s;
   double sum = 0, sum2 = 0, act_on = 0, act_off = 0, orc = 0, nr = 0;
   int n_or = 0, n_nr = 0;
   for (auto seed : seeds) {
     std::vector<std::string> ov = overrides;
-    ov.push_back("analysis.paired_baseline=true");
-    ov.push_back(fmt::format("analysis.oracle={}", oracle ? "true" : "false"));
+    ov.push_back(fmt::format("analysis.paired_baseline={}", refs ? "false" : "true"));
+    ov.push_back(fmt::format("analysis.oracle={}", oracle && !refs ? "true" : "false"));
     ov.push_back(fmt::format("scenario.seed={}", seed));
     const sim::Scenario sc = sim::load_scenario(scenario, ov);
     if (sc.mode != sim::ScenarioMode::bilateral) throw ToolError("tune-bilateral: the scenario must be bilateral");
-    const json j = sim::run_scenario(sc);
-    const json& r = j["results"];
+    json j = sim::run_scenario(sc);
+    json& r = j["results"];
+    if (refs && sim::has_references(sc))  // the same numbers run_scenario adds, from runs made once
+      sim::add_references(r, refs->get(sc, ov, sim::Reference::baseline),
+                          oracle ? &refs->get(sc, ov, sim::Reference::oracle) : nullptr);
     if (!r.contains("paired")) throw ToolError("tune-bilateral: the scenario has no paired baseline (switch_on_s?)");
     const json& fe = r["paired"]["change_pct"]["force_error"];
     const double v = fe.is_number() ? fe.get<double>() : 1e3;  // a NaN run is a very bad run
@@ -98,13 +124,14 @@ json run(const Options& o) {
     if (ls.mode == CompensatorMode::none || !(ls.switch_on_s < sc.bilateral.duration_s))
       throw ToolError("tune-bilateral: the scenario needs a compensator that switches on during the run");
   }
+  ReferenceRuns refs;  // each seed's and operator's references, run once for all candidates
   const ForceChannelBox b;
   const std::vector<double> lb{b.xi_min, b.f_max_min, b.log10_window_min, b.rho_min, b.rho_min, b.log10_delta_min};
   const std::vector<double> ub{b.xi_max, b.f_max_max, b.log10_window_max, b.rho_max, b.rho_max, b.log10_delta_max};
   int evals = 0;
   const auto t0 = std::chrono::steady_clock::now();
   const Objective f = [&](const std::vector<double>& x) {
-    const Score s = score(o.scenario, concat(o.base_overrides, overrides_for(x)), o.train_seeds, false);
+    const Score s = score(o.scenario, concat(o.base_overrides, overrides_for(x)), o.train_seeds, false, &refs);
     ++evals;
     if (o.progress)
       std::fprintf(stderr, "eval %3d  train force error %+7.2f %%  (xi %.2f f_max %.1f window %.3f s rho %.2f/%.2f delta %.2g)\n",
@@ -130,7 +157,7 @@ json run(const Options& o) {
                    {"evaluations", best.evals}, {"wall_s", tune_s}, {"names", parameter_names()}, {"x", best.x},
                    {"train_objective_pct", best.f}};
   // the shipped parameters are a candidate too: the search must beat them on the training seeds
-  const Score shipped_train = score(o.scenario, o.base_overrides, o.train_seeds, false);
+  const Score shipped_train = score(o.scenario, o.base_overrides, o.train_seeds, false, &refs);
   const bool keep_shipped = shipped_train.force_error_pct <= best.f;
   const auto tuned = keep_shipped ? std::vector<std::string>{} : overrides_for(best.x);
   rep["tuned_overrides"] = tuned;
@@ -138,8 +165,8 @@ json run(const Options& o) {
   rep["search"]["kept_shipped"] = keep_shipped;
   json sets = json::array();
   auto add = [&](const std::string& name, const std::vector<std::string>& op, const std::vector<std::uint64_t>& seeds) {
-    const Score as_given = score(o.scenario, concat(o.base_overrides, op), seeds, true);
-    const Score t = score(o.scenario, concat(concat(o.base_overrides, op), tuned), seeds, false);
+    const Score as_given = score(o.scenario, concat(o.base_overrides, op), seeds, true, &refs);
+    const Score t = score(o.scenario, concat(concat(o.base_overrides, op), tuned), seeds, false, &refs);
     sets.push_back({{"set", name}, {"operator", op}, {"seeds", seeds.size()}, {"as_shipped", score_json(as_given)},
                     {"tuned", score_json(t)}});
   };

@@ -3,11 +3,18 @@
 // the objective is the paired force-error change (after-window, vs the same seed never switched
 // on) averaged over training seeds; activation is reported, not optimised. Candidates are scored
 // on held-out seeds and on held-out operator parameter sets. Used by apps/tune_bilateral.
+#include <cstddef>
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "config/sim_scenario.hpp"
+#include "sim/sim_runner.hpp"
 
 namespace phaselead::tools::tune_bilateral {
 
@@ -32,9 +39,25 @@ struct Score {
   int runs = 0;
 };
 
-/// Runs the scenario for every seed with `overrides` (+ analysis switches) and scores it.
+/// The references' runs (paired baseline, oracle) of each seed and operator, run once: neither
+/// depends on the tuned parameters (compensator.xi, rbmflc.*; sim_runner.hpp Reference), so an
+/// evaluation of a candidate runs only the scenario itself. Thread-safe.
+class ReferenceRuns {
+ public:
+  /// The reference `which` of scenario `sc`, loaded with `overrides`; computed on the first call
+  /// for (scenario file, the overrides other than the tuned ones, seed), then reused.
+  const nlohmann::json& get(const sim::Scenario& sc, const std::vector<std::string>& overrides, sim::Reference which);
+  [[nodiscard]] std::size_t runs() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<nlohmann::json>> runs_;
+};
+
+/// Runs the scenario for every seed with `overrides` (+ analysis switches) and scores it. With
+/// `refs`, the references come from (and go to) it; without, every call runs them.
 Score score(const std::string& scenario, const std::vector<std::string>& overrides,
-            const std::vector<std::uint64_t>& seeds, bool oracle);
+            const std::vector<std::uint64_t>& seeds, bool oracle, ReferenceRuns* refs = nullptr);
 
 struct Options {
   std::string scenario;
