@@ -1,6 +1,10 @@
 #include "tune/bilateral_tune.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -43,35 +47,80 @@ std::string reference_key(const sim::Scenario& sc, const std::vector<std::string
 
 const json& ReferenceRuns::get(const sim::Scenario& sc, const std::vector<std::string>& overrides, sim::Reference which) {
   const std::string key = reference_key(sc, overrides, which);
-  std::lock_guard<std::mutex> lock(mutex_);
-  auto& slot = runs_[key];
-  if (!slot) slot = std::make_unique<json>(sim::run_bilateral_reference(sc, which));
-  return *slot;
+  Slot* slot = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& p = runs_[key];
+    if (!p) p = std::make_unique<Slot>();
+    slot = p.get();
+  }
+  // Outside the map's lock: other seeds' references run meanwhile; a second caller for this one waits.
+  std::call_once(slot->once, [&] {
+    slot->run = sim::run_bilateral_reference(sc, which);
+    slot->done = true;
+  });
+  return slot->run;
 }
 
 std::size_t ReferenceRuns::runs() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return runs_.size();
+  std::size_t n = 0;
+  for (const auto& [key, slot] : runs_) n += slot->done ? 1 : 0;
+  return n;
 }
+
+namespace {
+// One seed's run, its references added: the "results" of its summary.
+json seed_results(const std::string& scenario, const std::vector<std::string>& overrides, std::uint64_t seed,
+                  bool oracle, ReferenceRuns* refs) {
+  std::vector<std::string> ov = overrides;
+  ov.push_back(fmt::format("analysis.paired_baseline={}", refs ? "false" : "true"));
+  ov.push_back(fmt::format("analysis.oracle={}", oracle && !refs ? "true" : "false"));
+  ov.push_back(fmt::format("scenario.seed={}", seed));
+  const sim::Scenario sc = sim::load_scenario(scenario, ov);
+  if (sc.mode != sim::ScenarioMode::bilateral) throw ToolError("tune-bilateral: the scenario must be bilateral");
+  json j = sim::run_scenario(sc);
+  json r = std::move(j["results"]);
+  if (refs && sim::has_references(sc))  // the same numbers run_scenario adds, from runs made once
+    sim::add_references(r, refs->get(sc, ov, sim::Reference::baseline),
+                        oracle ? &refs->get(sc, ov, sim::Reference::oracle) : nullptr);
+  if (!r.contains("paired")) throw ToolError("tune-bilateral: the scenario has no paired baseline (switch_on_s?)");
+  return r;
+}
+
+// The seeds' results, run on up to one thread per core (each run is its own state), in seed order.
+std::vector<json> all_seed_results(const std::string& scenario, const std::vector<std::string>& overrides,
+                                   const std::vector<std::uint64_t>& seeds, bool oracle, ReferenceRuns* refs) {
+  std::vector<json> out(seeds.size());
+  std::vector<std::exception_ptr> errors(seeds.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i; (i = next++) < seeds.size();) {
+      try {
+        out[i] = seed_results(scenario, overrides, seeds[i], oracle, refs);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const std::size_t workers = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, seeds.size());
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < workers; ++w) threads.emplace_back(work);
+  work();
+  for (auto& t : threads) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);  // the first seed's error, as a sequential loop would report it
+  return out;
+}
+}  // namespace
 
 Score score(const std::string& scenario, const std::vector<std::string>& overrides,
             const std::vector<std::uint64_t>& seeds, bool oracle, ReferenceRuns* refs) {
   Score s;
   double sum = 0, sum2 = 0, act_on = 0, act_off = 0, orc = 0, nr = 0;
   int n_or = 0, n_nr = 0;
-  for (auto seed : seeds) {
-    std::vector<std::string> ov = overrides;
-    ov.push_back(fmt::format("analysis.paired_baseline={}", refs ? "false" : "true"));
-    ov.push_back(fmt::format("analysis.oracle={}", oracle && !refs ? "true" : "false"));
-    ov.push_back(fmt::format("scenario.seed={}", seed));
-    const sim::Scenario sc = sim::load_scenario(scenario, ov);
-    if (sc.mode != sim::ScenarioMode::bilateral) throw ToolError("tune-bilateral: the scenario must be bilateral");
-    json j = sim::run_scenario(sc);
-    json& r = j["results"];
-    if (refs && sim::has_references(sc))  // the same numbers run_scenario adds, from runs made once
-      sim::add_references(r, refs->get(sc, ov, sim::Reference::baseline),
-                          oracle ? &refs->get(sc, ov, sim::Reference::oracle) : nullptr);
-    if (!r.contains("paired")) throw ToolError("tune-bilateral: the scenario has no paired baseline (switch_on_s?)");
+  // Summed in seed order whatever order the runs finished in: the same numbers as one by one.
+  for (const json& r : all_seed_results(scenario, overrides, seeds, oracle, refs)) {
     const json& fe = r["paired"]["change_pct"]["force_error"];
     const double v = fe.is_number() ? fe.get<double>() : 1e3;  // a NaN run is a very bad run
     sum += v;

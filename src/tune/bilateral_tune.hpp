@@ -3,6 +3,7 @@
 // the objective is the paired force-error change (after-window, vs the same seed never switched
 // on) averaged over training seeds; activation is reported, not optimised. Candidates are scored
 // on held-out seeds and on held-out operator parameter sets. Used by apps/tune_bilateral.
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -50,12 +51,18 @@ class ReferenceRuns {
   [[nodiscard]] std::size_t runs() const;
 
  private:
+  struct Slot {
+    std::once_flag once;
+    nlohmann::json run;
+    std::atomic<bool> done{false};
+  };
   mutable std::mutex mutex_;
-  std::map<std::string, std::unique_ptr<nlohmann::json>> runs_;
+  std::map<std::string, std::unique_ptr<Slot>> runs_;
 };
 
-/// Runs the scenario for every seed with `overrides` (+ analysis switches) and scores it. With
-/// `refs`, the references come from (and go to) it; without, every call runs them.
+/// Runs the scenario for every seed with `overrides` (+ analysis switches; the seeds on up to one
+/// thread per core, summed in seed order) and scores it. With `refs`, the references come from
+/// (and go to) it; without, every call runs them.
 Score score(const std::string& scenario, const std::vector<std::string>& overrides,
             const std::vector<std::uint64_t>& seeds, bool oracle, ReferenceRuns* refs = nullptr);
 
