@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
         std::cout << base.name << " (" << base.paper_figure << ")\n" << format_sweep_table(sw);
         if (!base.paper_note.empty()) std::cout << "paper: " << base.paper_note << "\n";
         const double w = sw["timing"]["wall_s"].get<double>(), s = sw["timing"]["simulated_s"].get<double>();
-        std::cout << fmt::format("simulated {:.0f} s in {:.2f} s wall ({:.0f}x real time, incl. set-up)\n", s, w, s / w);
+        std::cout << fmt::format("simulated {:.0f} s in {:.2f} s wall ({:.0f}x real time; the whole sweep, with set-up "
+                                 "and the paired baselines' and oracles' runs)\n", s, w, s / w);
       }
       std::cout << "sweep summary: " << jp << "\n";
       if (plot) run_plot(plot_sweep_args(base, jp, stem + "_sweep.png"));

@@ -1,6 +1,7 @@
 // phaselead-sim sweeps: the cartesian product of --sweep axes x seeds, aggregated per point.
 #include "sim/sim_runner.hpp"
 
+#include <chrono>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "config/csv.hpp"
+#include "config/parallel_map.hpp"
 #include "config/progress.hpp"
 
 namespace phaselead::tools::sim {
@@ -80,25 +82,36 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
   out["overrides"] = overrides;
   json rows = json::array();
   ScenarioMode mode = ScenarioMode::bilateral;
-  double wall_total = 0, sim_total = 0;
+  double sim_total = 0;
+  const auto t_start = std::chrono::steady_clock::now();
   Progress bar(fmt::format("{} x {} seed(s)", points.size(), seeds), static_cast<std::int64_t>(points.size()) * seeds,
                progress);
   std::int64_t runs = 0;
   for (const auto& p : points) {
     std::map<std::string, Stat> st;
-    for (int k = 0; k < seeds; ++k) {
-      std::vector<std::string> ov = overrides;
-      ov.insert(ov.end(), p.begin(), p.end());
-      ov.push_back(fmt::format("scenario.seed={}", base_seed + k));
-      const Scenario s = load_scenario(path, ov);
-      mode = s.mode;
-      const json j = run_scenario(s);
-      bar.update(++runs);
-      const json& r = j["results"];
+    // The point's seeds run on up to one thread per core; their numbers are combined in seed
+    // order below, as a run one by one would combine them.
+    struct SeedRun {
+      ScenarioMode mode = ScenarioMode::bilateral;
+      json summary;
+    };
+    const std::vector<SeedRun> results = parallel_map(
+        static_cast<std::size_t>(seeds),
+        [&](std::size_t k) {
+          std::vector<std::string> ov = overrides;
+          ov.insert(ov.end(), p.begin(), p.end());
+          ov.push_back(fmt::format("scenario.seed={}", base_seed + k));
+          const Scenario s = load_scenario(path, ov);
+          return SeedRun{s.mode, run_scenario(s)};
+        },
+        [&](std::size_t) { bar.update(++runs); });
+    for (const SeedRun& run : results) {
+      const ScenarioMode run_mode = run.mode;
+      mode = run_mode;
+      const json& r = run.summary["results"];
       auto g = [](const json& x) { return x.is_number() ? x.get<double>() : nan(); };
-      wall_total += g(r["timing"]["wall_s"]);
       sim_total += g(r["timing"]["simulated_s"]);
-      if (s.mode == ScenarioMode::unilateral) {
+      if (run_mode == ScenarioMode::unilateral) {
         st["nrmse"].add(g(r["nrmse"]));
       } else {
         st["force_error_pct"].add(g(r["change_pct"]["force_error"]));
@@ -174,7 +187,10 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
   }
   out["mode"] = detail::name_of(kScenarioModeNames, mode);
   out["rows"] = rows;
-  out["timing"] = {{"wall_s", wall_total}, {"simulated_s", sim_total}};
+  // The sweep's elapsed time (set-up, the runs on every thread, their references), against the
+  // simulated time of the scenario runs themselves.
+  out["timing"] = {{"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count()},
+                   {"simulated_s", sim_total}};
   return out;
 }
 

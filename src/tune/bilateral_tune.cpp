@@ -1,10 +1,7 @@
 #include "tune/bilateral_tune.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <exception>
-#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -12,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "config/csv.hpp"
+#include "config/parallel_map.hpp"
 #include "config/sim_scenario.hpp"
 #include "sim/sim_runner.hpp"
 #include "tune/tune.hpp"
@@ -91,26 +89,8 @@ json seed_results(const std::string& scenario, const std::vector<std::string>& o
 // The seeds' results, run on up to one thread per core (each run is its own state), in seed order.
 std::vector<json> all_seed_results(const std::string& scenario, const std::vector<std::string>& overrides,
                                    const std::vector<std::uint64_t>& seeds, bool oracle, ReferenceRuns* refs) {
-  std::vector<json> out(seeds.size());
-  std::vector<std::exception_ptr> errors(seeds.size());
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t i; (i = next++) < seeds.size();) {
-      try {
-        out[i] = seed_results(scenario, overrides, seeds[i], oracle, refs);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  const std::size_t workers = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, seeds.size());
-  std::vector<std::thread> threads;
-  for (std::size_t w = 1; w < workers; ++w) threads.emplace_back(work);
-  work();
-  for (auto& t : threads) t.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);  // the first seed's error, as a sequential loop would report it
-  return out;
+  return parallel_map(seeds.size(),
+                      [&](std::size_t i) { return seed_results(scenario, overrides, seeds[i], oracle, refs); });
 }
 }  // namespace
 
