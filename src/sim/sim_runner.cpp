@@ -179,23 +179,22 @@ json run_bilateral(const Scenario& s, const RunOutputs& out) {
   // runs of their own configurations: they run on their own threads while this one runs the
   // scenario, each with its own state, so every number is the one a sequential run gives.
   const bool paired = s.paired_baseline && has_references(s);
-  // With fewer than three cores the oracle runs here after the scenario (the baseline beside it).
+  // Three runs on their own threads even on two cores: the scheduler shares them, which ends the
+  // three sooner than running the oracle after the scenario (the scenario's own loop time, in its
+  // summary, is then measured beside the others).
   std::future<json> baseline, oracle;
   if (paired) {
     const auto run = [&s](Reference which) { return run_bilateral_reference(s, which); };
     baseline = std::async(std::launch::async, run, Reference::baseline);
-    if (s.oracle)
-      oracle = std::async(std::thread::hardware_concurrency() >= 3 ? std::launch::async : std::launch::deferred, run,
-                          Reference::oracle);  // deferred: here, after the scenario
+    if (s.oracle) oracle = std::async(std::launch::async, run, Reference::oracle);
   }
   double wall = 0;
   json j;
   try {
     j = run_bilateral_once(s, cfg, out, cfg.leader_station.switch_on_s, &wall);
   } catch (...) {
-    // Never leave a reference running on a thread (a deferred one has not started: it never will).
-    for (auto* f : {&baseline, &oracle})
-      if (f->valid() && f->wait_for(std::chrono::seconds(0)) != std::future_status::deferred) f->wait();
+    for (auto* f : {&baseline, &oracle})  // never leave a reference running on a thread
+      if (f->valid()) f->wait();
     throw;
   }
   j["timing"] = {{"wall_s", wall}, {"simulated_s", cfg.duration_s}, {"realtime_factor", cfg.duration_s / wall}};
