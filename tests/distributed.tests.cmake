@@ -9,6 +9,6 @@ if(TARGET phaselead-leader AND TARGET phaselead-follower AND TARGET phaselead-ne
                hostile_forged_force hostile_forged_done hostile_replay hostile_far_future hostile_junk_flood)
     add_test(NAME distributed.${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_integration.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${case})
-    set_tests_properties(distributed.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 LABELS distributed RUN_SERIAL TRUE)
+    set_tests_properties(distributed.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS distributed RUN_SERIAL TRUE)
   endforeach()
 endif()

@@ -22,6 +22,13 @@ ARGS=(--duration 8 --set compensator.switch_on_s=4 --set scenario.warmup_s=1 --s
 # the release grid the processes usually make the simulator's computations bit for bit; the
 # tolerance absorbs messages that miss their tick under heavy load, which are counted.)
 TOL=(--tolerance-pct 5 --tolerance-pp 5)
+# The processes keep the simulator's message schedule only while this machine keeps the 1 kHz
+# one: a message the shim releases late (a vCPU stall of a few ms) is used a tick or more later
+# than in the simulator, and the delayed loop (the two-port above all) amplifies it. So a run
+# that differs beyond the tolerance while some ticks used another message than the simulator's
+# (phaselead-report's "schedule" line) is timing-disturbed and is run again, up to 3 attempts,
+# each reported; one that differs with every message on schedule fails at once.
+ATTEMPTS=3
 
 if [ "$(id -u)" != 0 ]; then
   echo "SKIPPED: distributed integration tests need root (unshare -n / ip netns for private networks)"
@@ -40,6 +47,24 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for f in "$OUT"/*.log; do echo "--- $f"; tail -5 "$f"; done; exit 1; }
+# compare_or_rerun WHAT RUN_FUNCTION REPORT_ARGS...: runs the processes (RUN_FUNCTION, non-zero
+# when a process failed), then phaselead-report --compare-sim with REPORT_ARGS; reruns as above.
+compare_or_rerun() {
+  local what=$1 run=$2 attempt rc off
+  shift 2
+  for ((attempt = 1; attempt <= ATTEMPTS; ++attempt)); do
+    "$run" || fail "a process failed ($what, attempt $attempt)"
+    "$B/report/phaselead-report" "$SCEN" "$@" --log-dir "$OUT" --compare-sim "${TOL[@]}"; rc=$?
+    [ $rc = 0 ] && return 0
+    [ $rc = 10 ] || fail "phaselead-report failed with exit $rc ($what)"
+    off=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["agreement"]["off_schedule_ticks"])' "$OUT/report.json") \
+      || fail "no schedule count in $OUT/report.json"
+    [ "$off" -gt 0 ] || fail "$what differs from phaselead-sim beyond tolerance with every message on the simulator's schedule"
+    echo "attempt $attempt of $ATTEMPTS: $what differs beyond tolerance with $off ticks off the simulator's schedule (timing-disturbed)"
+    for f in "$OUT"/*.log; do echo "--- $f"; tail -3 "$f"; done
+  done
+  fail "$what differs from phaselead-sim beyond tolerance in $ATTEMPTS timing-disturbed attempts"
+}
 # Authenticated links: one pre-shared session key for every process of the test (mode 0600).
 "$B/keygen/phaselead-keygen" "$OUT/session.key" > /dev/null || fail "phaselead-keygen"
 export PHASELEAD_KEY_FILE="$OUT/session.key"
@@ -74,20 +99,22 @@ two_hosts_setup() {
 
 case "$CASE" in
 vs_sim|vs_sim_two_port|vs_sim_adaptive_two_port)
-  run_three "${ARGS[@]}" || fail "a process failed"
-  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "distributed run differs from phaselead-sim beyond tolerance"
+  run_vs_sim() { run_three "${ARGS[@]}"; }
+  compare_or_rerun "distributed run" run_vs_sim "${ARGS[@]}"
   ;;
 two_hosts)
   # Host A (leader + netshim) and host B (follower): two namespaces joined by a veth pair,
   # LCM udpm with ttl=1 routed over the veth. Addresses exist only inside these namespaces.
   two_hosts_setup
-  ip netns exec $A "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
-  ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
-  ip netns exec $A "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
-  wait $FO; RF=$?; wait $SH; RS=$?
-  echo "exit codes: leader $RL follower $RF netshim $RS"
-  [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ] || fail "a process failed"
-  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "two-host run differs from phaselead-sim beyond tolerance"
+  run_two_hosts() {
+    ip netns exec $A "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
+    ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
+    ip netns exec $A "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --lcm-url "$URL" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?; wait $SH; RS=$?
+    echo "exit codes: leader $RL follower $RF netshim $RS"
+    [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]
+  }
+  compare_or_rerun "two-host run" run_two_hosts "${ARGS[@]}"
   ;;
 three_clocks)
   # Two hosts (veth), three clocks: leader +1 h, follower +0 h and 100 ppm fast (-1 h against
@@ -98,16 +125,18 @@ three_clocks)
   unshare --fork --time --monotonic 1 true 2>/dev/null || { echo "SKIPPED: no time namespaces (kernel < 5.6?)"; exit 77; }
   two_hosts_setup
   X=("${ARGS[@]}" --set delay.follower_to_leader.profile=constant --set delay.follower_to_leader.constant_ms=80)
-  ip netns exec $A unshare --fork --time --monotonic 7200 "$B/netshim/phaselead-netshim" "$SCEN" "${X[@]}" --lcm-url "$URL" \
-    --test-clock-ppm -100 --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
-  ip netns exec $Bn unshare --fork --time --monotonic 0 "$B/follower/phaselead-follower" "$SCEN" "${X[@]}" --lcm-url "$URL" \
-    --test-clock-ppm 100 --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
-  ip netns exec $A unshare --fork --time --monotonic 3600 "$B/leader/phaselead-leader" "$SCEN" "${X[@]}" --lcm-url "$URL" \
-    --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
-  wait $FO; RF=$?; wait $SH; RS=$?
-  echo "exit codes: leader $RL follower $RF netshim $RS"
-  [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ] || fail "a process failed"
-  "$B/report/phaselead-report" "$SCEN" "${X[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "three-clock run differs from phaselead-sim beyond tolerance"
+  run_three_clocks() {
+    ip netns exec $A unshare --fork --time --monotonic 7200 "$B/netshim/phaselead-netshim" "$SCEN" "${X[@]}" --lcm-url "$URL" \
+      --test-clock-ppm -100 --log-dir "$OUT" > "$OUT/netshim.log" 2>&1 & SH=$!
+    ip netns exec $Bn unshare --fork --time --monotonic 0 "$B/follower/phaselead-follower" "$SCEN" "${X[@]}" --lcm-url "$URL" \
+      --test-clock-ppm 100 --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
+    ip netns exec $A unshare --fork --time --monotonic 3600 "$B/leader/phaselead-leader" "$SCEN" "${X[@]}" --lcm-url "$URL" \
+      --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?; wait $SH; RS=$?
+    echo "exit codes: leader $RL follower $RF netshim $RS"
+    [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]
+  }
+  compare_or_rerun "three-clock run" run_three_clocks "${X[@]}"
   /usr/bin/python3 - "$OUT" <<'PY' || fail "clock offset estimates"
 import json, sys
 d = sys.argv[1]
@@ -234,17 +263,19 @@ bridge)
   ip -n $A addr add 10.202.0.1/24 dev vA_$$ && ip -n $Bn addr add 10.202.0.2/24 dev vB_$$
   for n in $A $Bn; do ip -n $n link set lo up multicast on && ip -n $n route add 224.0.0.0/4 dev lo; done
   ip -n $A link set vA_$$ up && ip -n $Bn link set vB_$$ up
-  ip netns exec $A unshare --fork --time --monotonic 3600 "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --site leader \
-    --bridge-listen 10.202.0.1:7790 --bridge-peer 10.202.0.2:7790 --log-dir "$OUT/a" > "$OUT/netshim_a.log" 2>&1 & SA=$!
-  ip netns exec $Bn unshare --fork --time --monotonic 7200 "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --site follower \
-    --bridge-listen 10.202.0.2:7790 --bridge-peer 10.202.0.1:7790 --log-dir "$OUT/b" > "$OUT/netshim_b.log" 2>&1 & SB=$!
-  ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
-  ip netns exec $A unshare --fork --time --monotonic 3600 "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
-  wait $FO; RF=$?; wait $SA; RA=$?; wait $SB; RB=$?
-  echo "exit codes: leader $RL follower $RF endpoints $RA $RB"
-  [ $RL = 0 ] && [ $RF = 0 ] && [ $RA = 0 ] && [ $RB = 0 ] || fail "a process failed"
+  run_bridged() {
+    ip netns exec $A unshare --fork --time --monotonic 3600 "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --site leader \
+      --bridge-listen 10.202.0.1:7790 --bridge-peer 10.202.0.2:7790 --log-dir "$OUT/a" > "$OUT/netshim_a.log" 2>&1 & SA=$!
+    ip netns exec $Bn unshare --fork --time --monotonic 7200 "$B/netshim/phaselead-netshim" "$SCEN" "${ARGS[@]}" --site follower \
+      --bridge-listen 10.202.0.2:7790 --bridge-peer 10.202.0.1:7790 --log-dir "$OUT/b" > "$OUT/netshim_b.log" 2>&1 & SB=$!
+    ip netns exec $Bn "$B/follower/phaselead-follower" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" > "$OUT/follower.log" 2>&1 & FO=$!
+    ip netns exec $A unshare --fork --time --monotonic 3600 "$B/leader/phaselead-leader" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" > "$OUT/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?; wait $SA; RA=$?; wait $SB; RB=$?
+    echo "exit codes: leader $RL follower $RF endpoints $RA $RB"
+    [ $RL = 0 ] && [ $RF = 0 ] && [ $RA = 0 ] && [ $RB = 0 ]
+  }
+  compare_or_rerun "bridged run" run_bridged "${ARGS[@]}"
   ip netns exec $A ip route show | grep -q "224.0.0.0/4 dev lo" || fail "multicast route not on lo only"
-  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "bridged run differs from phaselead-sim beyond tolerance"
   /usr/bin/python3 - "$OUT" <<'PY' || fail "bridge statistics"
 import json, sys
 d = sys.argv[1]

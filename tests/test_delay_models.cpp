@@ -231,6 +231,27 @@ TEST(DelayLine, WideningDoesNotAllocateAndKeepsOrder) {
   EXPECT_EQ(out, 7);
 }
 
+// construct_all_slots() (the netshim's real-time lines) constructs every slot at once, with
+// messages in flight and the head mid-ring, keeping their order; later pushes never widen.
+TEST(DelayLine, ConstructAllSlotsKeepsOrderAndNeverWidensAgain) {
+  DelayLine<std::string> line(1000);
+  for (int i = 0; i < 50; ++i) line.push("m" + std::to_string(i), 0.01 * i);
+  std::string out;
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(line.pop_ready(1.0, out));  // head at slot 30
+  for (int i = 50; i < 70; ++i) line.push("m" + std::to_string(i), 0.01 * i);  // wraps the 64-slot ring
+  ASSERT_EQ(line.slots_in_use(), 64u);
+  line.construct_all_slots();
+  EXPECT_EQ(line.slots_in_use(), 1000u);
+  EXPECT_EQ(line.size(), 40u);
+  for (int i = 70; i < 900; ++i) PHASELEAD_EXPECT_NO_ALLOC(line.push(std::to_string(i), 0.01 * i));
+  EXPECT_EQ(line.slots_in_use(), 1000u);
+  for (int i = 30; i < 70; ++i) {
+    ASSERT_TRUE(line.pop_ready(100.0, out));
+    EXPECT_EQ(out, "m" + std::to_string(i));
+  }
+  EXPECT_EQ(line.size(), 830u);
+}
+
 TEST(SimulatedChannel, ConstantDelayDeliversOnTime) {
   DelayParams p;
   p.constant_ms = 5.0;

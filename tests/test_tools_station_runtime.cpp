@@ -53,6 +53,8 @@ void run_loop_without_allocation(const char* file, const char* extra = nullptr) 
   const std::int64_t epoch = now_utime() + 20'000;
   leader->prepare(epoch, 0);
   follower->prepare(epoch, 0);
+  leader->set_read_phase(300);  // as the processes run (their loop phase)
+  follower->set_read_phase(300);
 
   constexpr int kTicks = 600;
   std::atomic<bool> stop{false}, started{false};
@@ -309,4 +311,71 @@ TEST(StationRuntime, ReproducesTheSimulatorAdaptiveTwoPort) {
   EXPECT_GT(e.ticks, 1000);
   EXPECT_GT(e.weights_messages, e.ticks / 2) << "the follower sends the mixture";
   EXPECT_EQ(e.same, e.ticks) << "ticks identical to BilateralSim";
+}
+
+// With a read phase, tick n takes only what the comm thread received by epoch + n ms + phase: a
+// tick that runs late (here every tick runs at once, long after its time) reads what it would
+// have read on time, and a message received later waits in the inbox for its tick. Without a
+// read phase the first tick takes everything queued.
+namespace {
+// Injects one force and one state message (source tick 0) and returns an epoch that puts their
+// receive stamps 5.5 ms after it, within ±0.2 ms (the injection is retried until it is quick).
+std::int64_t inject_received_5p5_ms_after_epoch(LcmComm& comm) {
+  phaselead_lcm::lcmt_follower_force f;
+  f.seq = 0;
+  f.config_hash = 7;
+  f.instance_id = 2;
+  f.num_dof = 1;
+  f.force = {1.0};
+  f.position = {0.2};
+  phaselead_lcm::lcmt_leader_state s;
+  s.seq = 0;
+  s.config_hash = 7;
+  s.instance_id = 1;
+  s.num_dof = 1;
+  s.position = {0.0};
+  s.velocity = {0.0};
+  for (int attempt = 0;; ++attempt) {
+    const std::int64_t before = now_utime();
+    const std::int64_t epoch = before - 5500;
+    f.utime = s.utime = epoch;
+    f.seq = s.seq = attempt;
+    const auto bf = encode(f), bs = encode(s);
+    comm.inject("PHASELEAD_FOLLOWER_FORCE_DELAYED", bf.data(), static_cast<int>(bf.size()));
+    comm.inject("PHASELEAD_LEADER_STATE_DELAYED", bs.data(), static_cast<int>(bs.size()));
+    if (now_utime() - before < 200 || attempt == 50) return epoch;
+  }
+}
+template <class Runtime>
+std::vector<std::uint64_t> received_per_tick(std::int64_t read_phase_us) {
+  const sim::Scenario sc = scenario("fig19_triangular_one_port.toml");
+  Runtime rt(sc.bilateral, 9);
+  LcmComm comm({"memq://", "PHASELEAD_"});
+  ValidationParams vp;
+  vp.config_hash = 7;
+  vp.num_dof = 1;
+  vp.future_tolerance_us = 1'000'000'000;
+  rt.connect(comm, 7, vp);
+  const std::int64_t epoch = inject_received_5p5_ms_after_epoch(comm);
+  rt.prepare(epoch, 0);
+  if (read_phase_us >= 0) rt.set_read_phase(read_phase_us);
+  std::vector<std::uint64_t> received;
+  for (std::int64_t n = 0; n < 8; ++n) {  // all late: the loop runs them back to back now
+    rt.tick(n);
+    received.push_back(rt.station().counters().received);
+  }
+  EXPECT_EQ(rt.held_for_later(), read_phase_us >= 0 ? 1u : 0u);
+  return received;
+}
+}  // namespace
+
+TEST(StationRuntime, LateTicksReadOnlyWhatWasReceivedByTheirTime) {
+  // Received 5.5 ms after the epoch: due at tick 5 with a 700 µs phase (5.7 ms), at tick 6 with 0.
+  const std::vector<std::uint64_t> at_5{0, 0, 0, 0, 0, 1, 1, 1}, at_6{0, 0, 0, 0, 0, 0, 1, 1}, at_0(8, 1);
+  EXPECT_EQ(received_per_tick<LeaderRuntime<1>>(700), at_5);
+  EXPECT_EQ(received_per_tick<LeaderRuntime<1>>(0), at_6);
+  EXPECT_EQ(received_per_tick<LeaderRuntime<1>>(-1), at_0);
+  EXPECT_EQ(received_per_tick<FollowerRuntime<1>>(700), at_5);
+  EXPECT_EQ(received_per_tick<FollowerRuntime<1>>(0), at_6);
+  EXPECT_EQ(received_per_tick<FollowerRuntime<1>>(-1), at_0);
 }

@@ -131,6 +131,9 @@ int main(int argc, char** argv) {
       fmt::print("agreement with the simulator: {} common ticks, {} bit-identical, max |df_applied| {:.3g} N, rel. RMS {:.3g}\n",
                  a["common_ticks"].get<std::size_t>(), a["bit_identical_ticks"].get<std::size_t>(),
                  a["max_abs_diff_f_applied_N"].get<double>(), a["rms_diff_f_applied_rel"].get<double>());
+      fmt::print("schedule: {} ticks used another message than the simulator's (delivered late or early); "
+                 "first tick that differs at {:.3f} s\n",
+                 a["off_schedule_ticks"].get<std::size_t>(), a["first_divergent_tick_s"].get<double>());
       auto rel = [&](const char* k) {
         const double s = j["simulator"][k].get<double>(), x = d[k].get<double>();
         return s != 0 ? 100.0 * std::abs(x - s) / std::abs(s) : (x == 0 ? 0.0 : 1e9);

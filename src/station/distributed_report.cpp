@@ -110,7 +110,8 @@ nlohmann::json agreement_json(const std::vector<BilateralSample>& a, const std::
   std::map<std::int64_t, const BilateralSample*> bt;
   for (const auto& x : b) bt[std::llround(x.t * 1000.0)] = &x;
   double max_df = 0, sum_df2 = 0, sum_f2 = 0, max_dx = 0;
-  std::size_t n = 0, identical = 0;
+  std::size_t n = 0, identical = 0, off_schedule = 0;
+  double first_divergent_s = -1;
   for (const auto& x : a) {
     const auto it = bt.find(std::llround(x.t * 1000.0));
     if (it == bt.end()) continue;
@@ -120,11 +121,20 @@ nlohmann::json agreement_json(const std::vector<BilateralSample>& a, const std::
     max_dx = std::max({max_dx, std::abs(x.xl - y.xl), std::abs(x.xf - y.xf)});
     sum_df2 += df * df;
     sum_f2 += y.f_applied * y.f_applied;
-    if (df == 0.0 && x.xl == y.xl && x.xf == y.xf) ++identical;
+    if (df == 0.0 && x.xl == y.xl && x.xf == y.xf) {
+      ++identical;
+    } else if (first_divergent_s < 0) {
+      first_divergent_s = y.t;
+    }
+    // The delays depend only on the message times and the seed, never on the state: a
+    // difference means this tick used another message than the simulator's (late or early).
+    if (x.delay_f2l != y.delay_f2l || x.delay_l2f != y.delay_l2f) ++off_schedule;
     ++n;
   }
   return {{"common_ticks", n},
           {"bit_identical_ticks", identical},
+          {"first_divergent_tick_s", first_divergent_s},
+          {"off_schedule_ticks", off_schedule},
           {"max_abs_diff_f_applied_N", max_df},
           {"rms_diff_f_applied_rel", n && sum_f2 > 0 ? std::sqrt(sum_df2 / sum_f2) : 0.0},
           {"max_abs_diff_position_m", max_dx}};

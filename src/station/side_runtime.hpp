@@ -52,6 +52,15 @@ class SideRuntime {
     log_.assign(static_cast<std::size_t>(std::max<std::int64_t>(0, steps_ - n0_)), {});
   }
 
+  /// Tick n reads only what the comm thread received by the tick's nominal time plus `phase_us`
+  /// (the loop's phase after each boundary; negative, the default: everything queued). A tick
+  /// that runs late (a slow wake-up, ticks caught up after an overrun) then reads what it would
+  /// have read on time, and a message released for the next tick waits for that tick, so the
+  /// processes keep the simulator's schedule through their own lateness.
+  void set_read_phase(std::int64_t phase_us) noexcept { read_phase_us_ = phase_us; }
+  /// Messages a late tick left for a later one (each counted once).
+  std::uint64_t held_for_later() const noexcept { return held_for_later_; }
+
   std::int64_t steps() const noexcept { return steps_; }  ///< ticks 0 .. steps-1
   std::int64_t first_tick() const noexcept { return n0_; }
   bool non_finite() const noexcept { return non_finite_; }
@@ -68,6 +77,25 @@ class SideRuntime {
  protected:
   /// Session time of tick n [s].
   double session_time(std::int64_t n) const noexcept { return static_cast<double>(n) * c_.dt; }
+
+  /// Pops from `q` into `slot` and delivers, in arrival order, every message received by tick
+  /// n's read time (set_read_phase); the first one received later stays in `slot` (`held`) for
+  /// the next tick.
+  template <class W, class Queue, class Deliver>
+  void drain_received_by(std::int64_t n, Queue& q, W& slot, bool& held, Deliver&& deliver) noexcept {
+    const std::int64_t cutoff = read_phase_us_ < 0 ? std::numeric_limits<std::int64_t>::max()
+                                                   : epoch_ + std::llround(session_time(n) * 1e6) + read_phase_us_;
+    for (;;) {
+      if (!held) {
+        if (!q.try_pop(slot)) return;
+        held = true;
+        if (slot.receive_utime > cutoff) ++held_for_later_;
+      }
+      if (slot.receive_utime > cutoff) return;
+      held = false;
+      deliver(slot);
+    }
+  }
 
   /// Per-message delay of a received message on the session clock (receive time − source
   /// time), filtered; call before to_session_time() shifts the message's utime.
@@ -126,6 +154,8 @@ class SideRuntime {
   std::int64_t instance_;
   std::int64_t steps_;
   std::int64_t n0_ = 0, seq_ = 0, logged_ = 0;
+  std::int64_t read_phase_us_ = -1;
+  std::uint64_t held_for_later_ = 0;
   std::vector<LogRow> log_;
   double last_measured_delay_s_ = std::numeric_limits<double>::quiet_NaN();
   DelayEstimator delay_est_{};

@@ -181,6 +181,7 @@ int run_process(const StationOptions& opt) {
     return kExitSession;
   }
   rt->prepare(start.epoch_utime, n0);
+  rt->set_read_phase(std::llround(opt.phase_offset_us));
   if (n0 > 0) say(fmt::format("joining at tick {} ({:.3f} s)", n0, n0 * cfg.dt));
 
   // ---- the 1 kHz thread --------------------------------------------------------------------
@@ -286,6 +287,7 @@ int run_process(const StationOptions& opt) {
                     {"out_of_order", counters.out_of_order}, {"stale_ticks", counters.stale_ticks},
                     {"stale_events", counters.stale_events}};
     j["send_overflows"] = rt->send_overflows();
+    j["held_for_later_tick"] = rt->held_for_later();
     j["device"] = {{"saturated_writes", rt->device().counters().saturated_writes}};
     Role::add_statistics(j, *rt, cfg, opt);
     const std::string log_path = (dir / Role::kLogFile).string();

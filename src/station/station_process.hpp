@@ -14,7 +14,7 @@ enum class StationRole { leader, follower };
 
 struct StationOptions {
   DistributedOptions common;
-  double phase_offset_us{300};    ///< loop runs this long after each tick boundary (see below)
+  double phase_offset_us{700};    ///< loop runs this long after each tick boundary (see below)
   double abort_after_stale_s{0};  ///< leader: abort (exit 2) after this long stale; 0 = never
   double link_timeout_s{5.0};     ///< stop (exit 5; 7 if no data ever came) when the peer's data stays away this long; 0 = never
   double start_delay_s{0.5};      ///< leader: epoch = handshake + this
@@ -26,6 +26,11 @@ struct StationOptions {
 /// boundary at or after its arrival time (the simulator's rule: used at the first tick ≥ t_s +
 /// delay). Ticking `phase_offset_us` after the boundary gives the release + transport time to
 /// land before the tick reads its queue. The sample time stamped on messages stays the boundary.
+/// A tick reads only what was received by boundary + phase (SideRuntime::set_read_phase), so a
+/// late tick cannot take the next tick's message early, and the phase can be long: 700 µs
+/// (on a 2-core VM the shim's release + LCM transport takes ~140 µs at the median; ticks that
+/// used another message than the simulator's in an 8 s run: 220-980 with 300 µs, 100-290 with
+/// 700 µs, three runs each).
 
 /// Loads the scenario with phaselead-sim's loader and the options' overrides (--set, --seed,
 /// --duration). The configuration hash is taken over the effective table.

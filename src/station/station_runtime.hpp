@@ -57,12 +57,14 @@ class LeaderRuntime : public SideRuntime<Dof, Side, LeaderLogRow> {
   /// One 1 kHz tick at session tick index n (n ≥ first_tick, increasing).
   void tick(std::int64_t n, std::int64_t wake_latency_ns = 0) noexcept {
     const double t = this->session_time(n);
-    // Deliver everything the comm thread accepted (released by the shim for ticks <= n).
+    // Deliver what the comm thread accepted by this tick's read time (released for ticks <= n).
     const auto& k = this->side_.tick(t, [&](Station& station) noexcept {
       if (two_port()) {
-        while (in_weights_->try_pop(*weights_in_)) deliver_weights(*weights_in_, t, station);
+        this->drain_received_by(n, *in_weights_, *weights_in_, weights_held_,
+                                [&](WireFollowerWeights& w) noexcept { deliver_weights(w, t, station); });
       } else {
-        while (in_force_->try_pop(force_in_)) deliver_force(force_in_, t, station);
+        this->drain_received_by(n, *in_force_, force_in_, force_held_,
+                                [&](WireFollowerForce& w) noexcept { deliver_force(w, t, station); });
       }
     });
     // Send the leader state, stamped with the shared-clock time and session tick of this tick.
@@ -125,6 +127,7 @@ class LeaderRuntime : public SideRuntime<Dof, Side, LeaderLogRow> {
   std::unique_ptr<StateQueue> out_ = std::make_unique<StateQueue>();
   std::unique_ptr<WireFollowerWeights> weights_in_ = std::make_unique<WireFollowerWeights>();
   WireFollowerForce force_in_{};
+  bool force_held_ = false, weights_held_ = false;  // the slot holds a message for a later tick
   WireLeaderState state_out_{};
 };
 
@@ -155,10 +158,10 @@ class FollowerRuntime : public SideRuntime<Dof, Side, FollowerLogRow> {
   void tick(std::int64_t n, std::int64_t wake_latency_ns = 0) noexcept {
     const double t = this->session_time(n);
     const auto& k = this->side_.tick(t, [&](Station& station) noexcept {
-      while (in_->try_pop(state_in_)) {
-        this->measure_delay(state_in_);
-        station.on_leader_state(to_session_time(state_in_, this->epoch_), t);
-      }
+      this->drain_received_by(n, *in_, state_in_, state_held_, [&](WireLeaderState& w) noexcept {
+        this->measure_delay(w);
+        station.on_leader_state(to_session_time(w, this->epoch_), t);
+      });
     });
     // Send this tick's message, stamped with the shared-clock time and session tick.
     if (k.sends_weights) {
@@ -196,6 +199,7 @@ class FollowerRuntime : public SideRuntime<Dof, Side, FollowerLogRow> {
   std::unique_ptr<WeightsQueue> out_weights_ = std::make_unique<WeightsQueue>();
   std::unique_ptr<WireFollowerWeights> weights_out_ = std::make_unique<WireFollowerWeights>();
   WireLeaderState state_in_{};
+  bool state_held_ = false;  // state_in_ holds a message for a later tick
   WireFollowerForce force_out_{};
 };
 

@@ -20,6 +20,7 @@ NetShim::NetShim(LcmComm& comm, NetShimParams params, std::int64_t config_hash, 
   for (int d = 0; d < 2; ++d) {
     inbox_[d] = std::make_unique<SpscQueue<Pending, 512>>();
     line_[d] = std::make_unique<DelayLine<Raw>>(params_.capacity);
+    line_[d]->construct_all_slots();  // touched now: a line widening in mid-run stalled releases by ms
   }
   session_ = std::make_unique<Session>(comm_, Session::Msg::ROLE_NETSHIM, config_hash, 1000, std::move(scenario));
   session_->set_state(Session::Msg::STATE_RUNNING);

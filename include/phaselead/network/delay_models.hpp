@@ -250,6 +250,7 @@ class DelayModel {
 /// their memory touched) only as the number in flight needs them: the ring starts with 64 slots
 /// and doubles, up to `capacity`, when it fills. A 2048-slot line carrying 100 ms of 1 kHz traffic
 /// so touches 128 slots instead of cycling through all 2048 (a fresh page costs a page fault).
+/// A real-time user constructs them all up front instead (construct_all_slots()).
 template <class Msg>
 class DelayLine {
  public:
@@ -316,6 +317,17 @@ class DelayLine {
       ++n;
     }
     return n;
+  }
+
+  /// Constructs every slot now (messages in flight keep their order), so no later push touches
+  /// fresh memory. For a real-time loop that must not take page faults (phaselead-netshim: at
+  /// 8 KiB a slot, the doubling from 64 to 128 slots cost about 2 ms of faults in mid-run); the
+  /// simulator's lines grow lazily.
+  void construct_all_slots() noexcept {
+    if (ring_ == capacity_) return;
+    std::rotate(slots_, slots_ + head_, slots_ + ring_);
+    head_ = 0;
+    grow_to(capacity_);
   }
 
   [[nodiscard]] std::size_t size() const noexcept { return size_; }
