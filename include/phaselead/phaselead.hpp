@@ -39,6 +39,7 @@
 #include "phaselead/network/clock_map.hpp"
 #include "phaselead/network/clock_offset_filter.hpp"
 #include "phaselead/network/delay_estimator.hpp"
+#include "phaselead/network/delay_line.hpp"
 #include "phaselead/network/delay_models.hpp"
 #include "phaselead/network/messages.hpp"
 

@@ -40,6 +40,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "phaselead/network/delay_line.hpp"
 #include "phaselead/network/delay_models.hpp"
 #include "phaselead/rt/loop_statistics.hpp"
 #include "phaselead/rt/spsc_queue.hpp"
