@@ -4,8 +4,8 @@
 # SKIP_RETURN_CODE) with the reason printed: network namespaces need root (CI runs as root).
 #   distributed_integration.sh BUILD_DIR SOURCE_DIR CASE
 # CASE: vs_sim | vs_sim_two_port | vs_sim_adaptive_two_port | two_hosts | three_clocks | never_joins | link_lost | bridge | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
-#       | hostile_forged_force | hostile_forged_done | hostile_replay | hostile_far_future | hostile_junk_flood
-#       | hostile_flood_other_group | netshim_killed
+#       | hostile_forged_force | hostile_forged_done | hostile_replay | hostile_far_future
+#       | hostile_flood_shim | hostile_flood_follower | hostile_flood_leader | hostile_flood_control | netshim_killed
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
 SRC="$(readlink -f "$2")"
@@ -491,7 +491,7 @@ for k in ("decode_failed", "wrong_size", "wrong_hash", "non_finite", "out_of_ran
 PY
   "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "bad messages changed the run"
   ;;
-hostile_forged_force|hostile_forged_done|hostile_far_future|hostile_junk_flood|hostile_flood_other_group)
+hostile_forged_force|hostile_forged_done|hostile_far_future|hostile_flood_*)
   # A fourth process without the session key attacks a run (tests/hostile_publisher.cpp). The
   # run must equal the simulator as an unattacked one does, and the counters must name the attack.
   HP="$BUILD/tests/hostile_publisher"
@@ -504,15 +504,23 @@ hostile_forged_force|hostile_forged_done|hostile_far_future|hostile_junk_flood|h
     # Without a key (--insecure) unsigned packets reach the shim's time window: 25 s and 1000 s ahead.
     unset PHASELEAD_KEY_FILE; EXTRA_ARGS=(--insecure); SHIM_EXIT=(--exit-after-leader 0)
     ATTACK=(far-future --channel PHASELEAD_LEADER_STATE --ahead-s 25 --ahead-s 1000) ;;
-  # Junk at 50 000 packets/s for 5 s (2-7 s of the 8 s run). junk_flood: on the follower->shim
-  # port, which only the netshim consumes (an honest report of what it costs). other_group: on
-  # the shim->follower port, which the leader and the netshim do not bind (their data must get
-  # through as without the flood; the run is compared with the simulator when the flooded
-  # follower lost no more than 0.1 % either).
-  hostile_junk_flood) ATTACK=(flood --channel PHASELEAD_FOLLOWER_FORCE --rate "${FLOOD_RATE:-50000}" --seconds 5) ;;
-  hostile_flood_other_group) ATTACK=(flood --channel PHASELEAD_LEADER_STATE_DELAYED --rate "${FLOOD_RATE:-50000}" --seconds 5) ;;
+  # Junk at 50 000 packets/s for 5 s (2-7 s of the 8 s run) on a port that a process consumes:
+  # the shim's input from the follower, the follower's, the leader's, and the control group that
+  # every process consumes. Every real message must still get through (<= 0.1 % lost) and the
+  # run must equal the simulator's; the flooded processes count the junk and raise the alarm.
+  hostile_flood_*)
+    case "$CASE" in
+    hostile_flood_shim) FLOODED=PHASELEAD_FOLLOWER_FORCE ;;
+    hostile_flood_follower) FLOODED=PHASELEAD_LEADER_STATE_DELAYED ;;
+    hostile_flood_leader) FLOODED=PHASELEAD_FOLLOWER_FORCE_DELAYED ;;
+    hostile_flood_control) FLOODED=PHASELEAD_SESSION ;;
+    *) echo "unknown case $CASE"; exit 2 ;;
+    esac
+    echo "$FLOODED $(( ${FLOOD_RATE:-50000} * 5 ))" > "$OUT/flood"
+    # 12 s, so a flood that a loaded machine sends slower than planned still ends inside the run.
+    ARGS[1]=12
+    ATTACK=(flood --channel "$FLOODED" --rate "${FLOOD_RATE:-50000}" --seconds 5) ;;
   esac
-  case "$CASE" in hostile_junk_flood|hostile_flood_other_group) echo $(( ${FLOOD_RATE:-50000} * 5 )) > "$OUT/flood_packets" ;; esac
   in_netns bash -c '
     B=$1; S=$2; D=$3; HP=$4; NA=$5; shift 5; A=("${@:1:$NA}"); shift $NA
     NX=$1; shift; X=("${@:1:$NX}"); shift $NX
@@ -540,8 +548,7 @@ N = json.load(open(f"{d}/netshim_stats.json"))
 ch = lambda j, c: j["channels"]["PHASELEAD_" + c]
 rows = list(csv.DictReader(open(f"{d}/leader.csv")))
 print("exit codes", rl, rf, rs, "| leader stale episodes", L["stale_episodes"])
-# (a flood of the port the shim consumes may cost real input: reported below, not a goal)
-assert case == "hostile_junk_flood" or not L["stale_episodes"], "the leader went stale: real follower input was lost"
+assert not L["stale_episodes"], "the leader went stale: real follower input was lost"
 assert all(float(r["f_received"]) != 30.0 for r in rows), "a forged 30 N force was received"
 if case == "hostile_forged_force":
     c = ch(L, "FOLLOWER_FORCE_DELAYED"); print(c)
@@ -560,65 +567,41 @@ elif case == "hostile_far_future":
     assert N["leader_to_follower"]["rejected"] == 2
     assert F["station"]["stale_ticks"] == 0, "the follower went stale (blocked FIFO direction)"
     assert rl == 0 and rf == 0 and rs == 0, "an insecure run without alarms exits 0 (the shim on SIGTERM too)"
-elif case == "hostile_junk_flood":
-    c = ch(N, "FOLLOWER_FORCE"); print("netshim FOLLOWER_FORCE", c)
-    # What the shim's process saw of the flood is counted by reason; what the kernel dropped
-    # before any process saw it (receive buffers full: 2 cores, 3 receivers) is in the
-    # namespace's UDP counters. Junk is never accepted: accepted <= the follower's messages.
-    junk = c["unauthenticated"] + c["unknown_key"] + c["bad_tag"] + c["decode_failed"]
+elif case.startswith("hostile_flood_"):
+    flooded, packets = open(f"{d}/flood").read().split()
+    name = flooded[len("PHASELEAD_"):]
+    procs = {"leader": (L, rl), "follower": (F, rf), "netshim": (N, rs)}
+    consumers = [p for p, (j, _) in procs.items() if flooded in j["channels"]]
     snmp = [l.split() for l in open(f"{d}/udp_snmp") if l.startswith("Udp:")]
     udp = dict(zip(snmp[0][1:], (int(x) for x in snmp[1][1:])))
-    print(f"junk counted by the shim {junk}, kernel receive-buffer drops (all sockets) {udp['RcvbufErrors']}")
-    assert junk > 0 and c["accepted"] <= F["ticks_logged"] + 1, "junk accepted"
-    lm = ch(L, "FOLLOWER_FORCE_DELAYED")["missing"]
-    print(f"real follower messages missing at the leader {lm} (model losses {N['follower_to_leader']['lost_by_model']})")
-    if udp["RcvbufErrors"] == 0:
-        assert lm == N["follower_to_leader"]["lost_by_model"], "real messages lost without a kernel drop"
-    else:  # the machine could not keep up (other load). A drop may have hit junk or a socket that
-        # ignores the channel (every receiver gets every multicast packet), so it need not lose a
-        # real message; but every real message missing must be one the kernel dropped.
-        lost = N["follower_to_leader"]["lost_by_model"]
-        assert lost <= lm <= lost + udp["RcvbufErrors"], "real messages missing beyond what the kernel dropped"
-        open(f"{d}/kernel_dropped", "w").write(str(udp["RcvbufErrors"]))
-    assert junk + udp["RcvbufErrors"] >= int(open(f"{d}/flood_packets").read()), "part of the flood is not accounted for"
-    assert N["follower_to_leader"]["forwarded"] <= c["accepted"], "junk forwarded"
-    assert rs == 9 and rl == 0 and rf == 0, "the flooded shim raises the alarm (exit 9)"
-    ticks = L["ticks_logged"]
-    print(f"LOSS consumed group: {lm - N['follower_to_leader']['lost_by_model']} of {ticks} real follower messages "
-          f"({100.0 * (lm - N['follower_to_leader']['lost_by_model']) / max(ticks, 1):.2f} %) beyond the model's losses")
-elif case == "hostile_flood_other_group":
-    # The leader and the netshim never bound the flooded port: not one junk packet reached them,
-    # and their real data (leader -> shim, follower -> shim -> leader) got through.
-    for name, j in (("leader", L), ("netshim", N)):
+    for p, (j, code) in procs.items():
         junk = sum(c["unauthenticated"] + c["unknown_key"] + c["bad_tag"] + c["decode_failed"] for c in j["channels"].values())
-        print(f"{name}: junk packets seen {junk}; groups {[(g['url'], g['recv_buf_bytes']) for g in j['lcm_groups']]}")
-        assert junk == 0, f"{name} received junk sent to a port it does not consume"
-    c = ch(F, "LEADER_STATE_DELAYED"); print("follower LEADER_STATE_DELAYED", c)
-    snmp = [l.split() for l in open(f"{d}/udp_snmp") if l.startswith("Udp:")]
-    udp = dict(zip(snmp[0][1:], (int(x) for x in snmp[1][1:])))
-    fjunk = c["unauthenticated"] + c["unknown_key"] + c["bad_tag"] + c["decode_failed"]
+        groups = [(g["url"].split("?")[0], g["recv_buf_bytes"], g.get("datagrams"), g.get("other_channel")) for g in j["lcm_groups"]]
+        print(f"{p}: junk counted {junk}; groups (url, SO_RCVBUF, datagrams read, other channels) {groups}; exit {code}")
+        if p in consumers:
+            assert junk >= int(packets), f"{p} consumes {flooded} but counted {junk} of {packets} junk packets"
+            assert code == 9, f"{p} was flooded and did not raise the alarm (exit 9)"
+        else:
+            assert junk == 0, f"{p} received junk sent to a port it does not consume"
+            assert code == 0, f"{p} was not flooded but exited {code}"
+    assert consumers, f"nobody consumes {flooded}"
+    # Nothing of the junk was accepted: every accepted message is one of the real senders'.
+    assert ch(N, "FOLLOWER_FORCE")["accepted"] <= F["ticks_logged"] + 1, "junk accepted by the netshim"
+    assert ch(F, "LEADER_STATE_DELAYED")["accepted"] <= N["leader_to_follower"]["forwarded"] + 1, "junk accepted by the follower"
+    assert ch(L, "FOLLOWER_FORCE_DELAYED")["accepted"] <= N["follower_to_leader"]["forwarded"] + 1, "junk accepted by the leader"
     ticks = L["ticks_logged"]
-    lm = ch(L, "FOLLOWER_FORCE_DELAYED")["missing"] - N["follower_to_leader"]["lost_by_model"]
-    ls = N["leader_to_follower"]["missing"]; fs = N["follower_to_leader"]["missing"]
-    fm = c["missing"] - N["leader_to_follower"]["lost_by_model"]
-    print(f"LOSS other group: leader {lm}, netshim from leader {ls}, netshim from follower {fs} of {ticks} ticks "
-          f"(limit {ticks // 1000}); the flooded follower: junk counted {fjunk}, kernel drops {udp['RcvbufErrors']}, "
-          f"real leader messages missing {fm} ({100.0 * fm / max(ticks, 1):.2f} %)")
-    for what, n in (("leader", lm), ("netshim from the leader", ls), ("netshim from the follower", fs)):
+    lost = {"leader from the shim": ch(L, "FOLLOWER_FORCE_DELAYED")["missing"] - N["follower_to_leader"]["lost_by_model"],
+            "follower from the shim": ch(F, "LEADER_STATE_DELAYED")["missing"] - N["leader_to_follower"]["lost_by_model"],
+            "netshim from the leader": N["leader_to_follower"]["missing"],
+            "netshim from the follower": N["follower_to_leader"]["missing"]}
+    print(f"LOSS under a flood of {name} ({', '.join(consumers)}): "
+          + ", ".join(f"{k} {v}" for k, v in lost.items())
+          + f" of {ticks} ticks (limit {ticks // 1000}, 0.1 %); kernel receive-buffer drops {udp['RcvbufErrors']}")
+    for what, n in lost.items():
         assert n <= ticks // 1000, f"{what}: {n} real messages lost (> 0.1 %)"
-    assert fjunk > 0 and c["accepted"] <= N["leader_to_follower"]["forwarded"] + 1, "junk accepted by the follower"
-    assert fjunk + udp["RcvbufErrors"] >= int(open(f"{d}/flood_packets").read()), "part of the flood is not accounted for"
-    assert rf == 9 and rl == 0 and rs == 0, "only the flooded follower raises the alarm (exit 9)"
-    if fm > ticks // 1000:  # the follower consumes the flooded port: its input is not the simulator's
-        open(f"{d}/kernel_dropped", "w").write(f"{udp['RcvbufErrors']} (the flooded follower lost {fm} real messages)")
 print("contained and counted:", case)
 PY
-  if [ -f "$OUT/kernel_dropped" ]; then
-    # Real messages were lost in the kernel (counted above): the force cannot equal the simulator's.
-    echo "NOTE: the kernel dropped $(cat "$OUT/kernel_dropped") packets under this machine's load; losses named, no comparison"
-  else
-    "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "the attack changed the run"
-  fi
+  "$B/report/phaselead-report" "$SCEN" "${ARGS[@]}" --log-dir "$OUT" --compare-sim "${TOL[@]}" || fail "the attack changed the run"
   ;;
 hostile_replay)
   # Run 1 is recorded with lcm-logger; its capture is played back into run 2 (same key, same

@@ -142,7 +142,15 @@ nlohmann::json to_json(const ChannelCounters& c) {
 
 nlohmann::json receive_groups_json(const LcmComm& comm) {
   nlohmann::json j = nlohmann::json::array();
-  for (const auto& [url, bytes] : comm.receive_groups()) j.push_back({{"url", url}, {"recv_buf_bytes", bytes}});
+  for (const auto& g : comm.receive_groups()) {
+    nlohmann::json e = {{"url", g.url}, {"recv_buf_bytes", g.recv_buf_bytes}};
+    if (g.counters) {  // what the socket read, and what it dropped before any decode
+      e["datagrams"] = g.counters->datagrams.load();
+      e["not_lcm"] = g.counters->not_lcm.load();
+      e["other_channel"] = g.counters->other_channel.load();
+    }
+    j.push_back(std::move(e));
+  }
   return j;
 }
 

@@ -74,8 +74,9 @@ std::int64_t config_hash(const toml::table& scenario, double duration_s);
 nlohmann::json to_json(const LoopSummary& s);
 nlohmann::json to_json(const RealtimeReport& r);
 nlohmann::json to_json(const ChannelCounters& c);
-/// The groups `comm` receives: [{url, recv_buf_bytes (SO_RCVBUF granted; -1 when LCM's fd is
-/// not the socket, e.g. udpm with its receive thread)}].
+/// The groups `comm` receives: [{url, recv_buf_bytes (SO_RCVBUF granted; -1 when LCM reads the
+/// group, e.g. memq://), and for udpm: datagrams, not_lcm, other_channel (read and dropped
+/// before any decode)}].
 nlohmann::json receive_groups_json(const LcmComm& comm);
 
 /// Sum of security alarms over every checked channel of `comm`, and "reason x N, ..." naming them.

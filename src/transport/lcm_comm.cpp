@@ -19,6 +19,10 @@ namespace phaselead::tools {
 
 std::int64_t now_utime() noexcept { return monotonic_ns() / 1000; }
 
+namespace {
+constexpr int kDrainBatches = 8;  // recvmmsg() calls per group per wake-up (8 x 16 datagrams)
+}  // namespace
+
 LcmComm::LcmComm(Params params) : params_(std::move(params)) {
   const int n = splits_directions(params_.url, params_.groups) ? kLcmDirectionCount : 1;
   for (int d = 0; d < n; ++d) {
@@ -28,8 +32,11 @@ LcmComm::LcmComm(Params params) : params_(std::move(params)) {
     if (!lcms_.back()->good())
       throw std::runtime_error("LCM initialisation failed for '" + url +
                                "' (no multicast route? try: ip route add 224.0.0.0/4 dev lo)");
+    urls_.push_back(url);
   }
   receiving_.assign(lcms_.size(), false);
+  receivers_.resize(lcms_.size());
+  routes_.resize(lcms_.size());
   event_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (event_fd_ < 0) throw std::runtime_error("eventfd failed");
 }
@@ -64,10 +71,15 @@ bool LcmComm::wait_receive(std::int64_t timeout_ns) noexcept {
 ChannelCounters& LcmComm::add_inbound(const std::string& channel, std::unique_ptr<Inbound> in) {
   in->channel = channel;
   Inbound* raw = in.get();
-  lcm::LCM& lcm = lcm_of(channel);
-  for (std::size_t i = 0; i < lcms_.size(); ++i)
-    if (lcms_[i].get() == &lcm) receiving_[i] = true;
-  raw->sub = lcm.subscribeFunction<Inbound*>(
+  const std::size_t g = group_of(channel);
+  receiving_[g] = true;
+  if (const std::optional<UdpmGroup> group = parse_udpm_url(urls_[g])) {
+    if (!receivers_[g]) receivers_[g] = std::make_unique<UdpmReceiver>(*group);
+    routes_[g].push_back(raw);
+    inbound_.push_back(std::move(in));
+    return *raw->counters;
+  }
+  raw->sub = lcms_[g]->subscribeFunction<Inbound*>(
       channel,
       [](const lcm::ReceiveBuffer* rbuf, const std::string&, Inbound* ctx) {
         ctx->handle(rbuf->data, static_cast<int>(rbuf->data_size));
@@ -120,25 +132,33 @@ void LcmComm::add_periodic(std::int64_t period_us, std::function<void()> fn) {
   periodic_.push_back({period_us, 0, std::move(fn)});
 }
 
-lcm::LCM& LcmComm::lcm_of(std::string_view channel) noexcept {
-  if (lcms_.size() == 1) return *lcms_[0];
-  return *lcms_[static_cast<std::size_t>(direction_of(params_.prefix, channel))];
+std::size_t LcmComm::group_of(std::string_view channel) const noexcept {
+  return lcms_.size() == 1 ? 0 : static_cast<std::size_t>(direction_of(params_.prefix, channel));
+}
+
+lcm::LCM& LcmComm::lcm_of(std::string_view channel) noexcept { return *lcms_[group_of(channel)]; }
+
+bool LcmComm::deliver(std::size_t g, std::string_view channel, const void* data, int size) {
+  bool any = false;  // every subscription of the channel gets it, as with LCM
+  for (Inbound* in : routes_[g]) {
+    if (in->channel == channel) {
+      in->handle(data, size);
+      any = true;
+    }
+  }
+  return any;
 }
 
 int LcmComm::publish_raw(const std::string& channel, const void* data, unsigned size) {
   return lcm_publish(lcm_of(channel).getUnderlyingLCM(), channel.c_str(), data, size);
 }
 
-std::vector<std::pair<std::string, int>> LcmComm::receive_groups() const {
-  std::vector<std::pair<std::string, int>> v;
+std::vector<LcmComm::ReceiveGroup> LcmComm::receive_groups() const {
+  std::vector<ReceiveGroup> v;
   for (std::size_t i = 0; i < lcms_.size(); ++i) {
     if (!receiving_[i]) continue;
-    const std::string url = direction_url(params_.url, static_cast<LcmDirection>(lcms_.size() == 1 ? 0 : i), params_.groups);
-    int buf = -1;
-    socklen_t len = sizeof(buf);
-    // LCM's fd is its socket for udpm (a notification pipe for some providers: then -1).
-    if (::getsockopt(lcms_[i]->getFileno(), SOL_SOCKET, SO_RCVBUF, &buf, &len) != 0) buf = -1;
-    v.emplace_back(url, buf);
+    if (receivers_[i]) v.push_back({urls_[i], receivers_[i]->granted_recv_buf(), &receivers_[i]->counters()});
+    else v.push_back({urls_[i], -1, nullptr});
   }
   return v;
 }
@@ -193,11 +213,15 @@ void LcmComm::run() {
   }
   // fds[0]: the eventfd; then one per group this process receives (its LCM instance).
   std::vector<pollfd> fds{{event_fd_, POLLIN, 0}};
-  std::vector<lcm::LCM*> rx;
-  for (std::size_t i = 0; i < lcms_.size(); ++i)
-    if (receiving_[i]) fds.push_back({lcms_[i]->getFileno(), POLLIN, 0}), rx.push_back(lcms_[i].get());
+  std::vector<std::size_t> rx;  // [fds index - 1]: the group
+  for (std::size_t i = 0; i < lcms_.size(); ++i) {
+    if (!receiving_[i]) continue;
+    fds.push_back({receivers_[i] ? receivers_[i]->fd() : lcms_[i]->getFileno(), POLLIN, 0});
+    rx.push_back(i);
+  }
   const std::int64_t t0 = now_utime();
   for (auto& p : periodic_) p.next_us = t0;
+  FloodPause flood;
   while (!stop_.load(std::memory_order_relaxed)) {
     // Periodic jobs, and the time until the next one bounds the wait.
     std::int64_t now = now_utime();
@@ -211,6 +235,7 @@ void LcmComm::run() {
       timeout_ms = std::min<int>(timeout_ms, static_cast<int>((p.next_us - now + 999) / 1000));
     }
     for (auto& out : outbound_) out();  // anything queued before we slept
+    flood.before_wait(now);
     const int rc = ::poll(fds.data(), static_cast<nfds_t>(fds.size()), std::max(timeout_ms, 0));
     if (rc <= 0) continue;
     if (fds[0].revents & POLLIN) {
@@ -218,10 +243,17 @@ void LcmComm::run() {
       [[maybe_unused]] const ssize_t n = ::read(event_fd_, &v, sizeof(v));
       for (auto& out : outbound_) out();
     }
-    for (std::size_t i = 0; i < rx.size(); ++i) {
-      if (!(fds[i + 1].revents & POLLIN)) continue;
-      // Drain everything this group's LCM has buffered without blocking.
-      while (rx[i]->handleTimeout(0) > 0) {
+    for (std::size_t k = 0; k < rx.size(); ++k) {
+      if (!(fds[k + 1].revents & POLLIN)) continue;
+      const std::size_t g = rx[k];
+      if (receivers_[g]) {
+        // At most kDrainBatches reads, then the periodic and outbound work again: under a flood
+        // the socket stays readable and poll() returns at once.
+        flood.count(receivers_[g]->drain(
+            [this, g](std::string_view ch, const void* d, int n) { return deliver(g, ch, d, n); }, kDrainBatches));
+      } else {
+        while (lcms_[g]->handleTimeout(0) > 0) {  // everything LCM has buffered, without blocking
+        }
       }
     }
   }

@@ -11,8 +11,10 @@
 //           (rejections counted per reason) → SPSC → RT thread.
 // Outbound: RT thread → SPSC → notify() → comm thread converts to the LCM type, encodes, signs
 //           the last 20 bytes (key id + tag; zeros with --insecure) and publishes.
-// Groups:   one LCM instance per direction (transport/channel_groups.hpp); a receive socket
-//           exists only for the directions this process subscribes to.
+// Groups:   one LCM instance per direction (transport/channel_groups.hpp) for sending; a receive
+//           socket exists only for the directions this process subscribes to. For udpm it is
+//           phaselead's own (transport/udpm_receiver.hpp: batched reads, sorted by channel
+//           before any copy); other providers (memq://, file://) receive through LCM.
 #include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
@@ -30,6 +32,7 @@
 #include "transport/channel_groups.hpp"
 #include "transport/message_auth.hpp"
 #include "transport/message_validation.hpp"
+#include "transport/udpm_receiver.hpp"
 
 namespace phaselead::tools {
 
@@ -178,8 +181,14 @@ class LcmComm {
   /// Outcome of the comm thread's SCHED_FIFO request (empty if none was requested).
   std::string realtime_message() const;
   std::uint64_t publish_errors() const noexcept { return publish_errors_.load(); }
-  /// URL and kernel receive buffer (SO_RCVBUF as granted) of every group this process receives.
-  std::vector<std::pair<std::string, int>> receive_groups() const;
+  /// A group this process receives: its URL, the kernel receive buffer (SO_RCVBUF as granted;
+  /// -1 for a provider without a socket of ours) and what its socket read (null: LCM reads it).
+  struct ReceiveGroup {
+    std::string url;
+    int recv_buf_bytes;
+    const UdpmCounters* counters;
+  };
+  std::vector<ReceiveGroup> receive_groups() const;
 
  private:
   struct Inbound {
@@ -205,8 +214,15 @@ class LcmComm {
   const ClockMap* clock_{nullptr};
   /// The instance of `channel`'s direction (one shared instance when not split).
   lcm::LCM& lcm_of(std::string_view channel) noexcept;
-  std::vector<std::unique_ptr<lcm::LCM>> lcms_;  // [direction] or one
+  /// Index in lcms_ of `channel`'s direction.
+  std::size_t group_of(std::string_view channel) const noexcept;
+  /// Hands a datagram of group `g` to every handler of its channel; false: not a channel of ours.
+  bool deliver(std::size_t g, std::string_view channel, const void* data, int size);
+  std::vector<std::unique_ptr<lcm::LCM>> lcms_;  // [direction] or one: sending (and non-udpm receiving)
+  std::vector<std::string> urls_;                // [index in lcms_]
   std::vector<bool> receiving_;                  // [index in lcms_]: has a subscription
+  std::vector<std::unique_ptr<UdpmReceiver>> receivers_;  // [index in lcms_]: udpm, once subscribed
+  std::vector<std::vector<Inbound*>> routes_;             // [index in lcms_]: its udpm channels
   int event_fd_{-1};
   int rx_fd_{-1};
   void signal_receive() noexcept;

@@ -1,5 +1,8 @@
 #include "transport/udp_bridge.hpp"
 
+#include "transport/lcm_comm.hpp"
+#include "transport/udpm_receiver.hpp"
+
 #include <arpa/inet.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -123,25 +126,29 @@ void UdpBridge::stop() {
 }
 
 void UdpBridge::receive_loop() {
-  std::vector<unsigned char> buf(kMaxDatagram + 1);
+  DatagramBatch batch;  // batched reads and the flood pause, as for the udpm groups (udpm_receiver.hpp)
+  FloodPause flood;
   std::string channel;
   pollfd p{fd_, POLLIN, 0};
   while (!stop_.load(std::memory_order_relaxed)) {
+    flood.before_wait(now_utime());
     if (::poll(&p, 1, 50) <= 0) continue;
-    sockaddr_in from{};
-    socklen_t fl = sizeof(from);
-    const ssize_t n = ::recvfrom(fd_, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &fl);
-    if (n <= 0) continue;
-    received_.fetch_add(1, std::memory_order_relaxed);
-    // Only the configured peer, and well-formed frames.
-    if (from.sin_addr.s_addr != peer_.sin_addr.s_addr || n < 5 || n > kMaxDatagram ||
-        std::memcmp(buf.data(), kMagic, 4) != 0 || 5 + static_cast<ssize_t>(buf[4]) > n || buf[4] == 0) {
-      malformed_.fetch_add(1, std::memory_order_relaxed);
-      continue;
+    const int got = batch.receive(fd_);
+    flood.count(got);
+    received_.fetch_add(static_cast<std::uint64_t>(got), std::memory_order_relaxed);
+    for (int i = 0; i < got; ++i) {
+      const unsigned char* buf = batch.data(i);
+      const auto n = static_cast<ssize_t>(batch.size(i));
+      // Only the configured peer, and well-formed frames.
+      if (batch.source(i).sin_addr.s_addr != peer_.sin_addr.s_addr || n < 5 || n > kMaxDatagram ||
+          std::memcmp(buf, kMagic, 4) != 0 || 5 + static_cast<ssize_t>(buf[4]) > n || buf[4] == 0) {
+        malformed_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      const std::size_t len = buf[4];
+      channel.assign(reinterpret_cast<const char*>(buf + 5), len);
+      on_remote_(channel, buf + 5 + len, static_cast<int>(n - 5 - static_cast<ssize_t>(len)));
     }
-    const std::size_t len = buf[4];
-    channel.assign(reinterpret_cast<const char*>(buf.data() + 5), len);
-    on_remote_(channel, buf.data() + 5 + len, static_cast<int>(n - 5 - static_cast<ssize_t>(len)));
   }
 }
 

@@ -1,0 +1,110 @@
+#include "transport/udpm_receiver.hpp"
+
+#include <arpa/inet.h>
+#include <cerrno>
+#include <netinet/in.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <stdexcept>
+
+namespace phaselead::tools {
+
+namespace {
+
+template <class Int>
+bool parse_int(std::string_view s, Int& out) {
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return ec == std::errc{} && end == s.data() + s.size();
+}
+
+[[noreturn]] void fail(const std::string& step) {
+  throw std::runtime_error("udpm receive socket: " + step + " failed: " + std::strerror(errno));
+}
+
+}  // namespace
+
+std::optional<UdpmGroup> parse_udpm_url(const std::string& url) {
+  constexpr std::string_view kScheme = "udpm://";
+  if (url.compare(0, kScheme.size(), kScheme) != 0) return std::nullopt;
+  UdpmGroup g;
+  const std::string_view rest = std::string_view(url).substr(kScheme.size());
+  const std::size_t q = rest.find('?');
+  const std::string_view hostport = rest.substr(0, q);
+  const std::size_t colon = hostport.rfind(':');
+  if (const std::string_view a = hostport.substr(0, colon); !a.empty()) g.address = std::string(a);
+  if (colon != std::string_view::npos && (!parse_int(hostport.substr(colon + 1), g.port) || g.port < 1 || g.port > 65535))
+    throw std::invalid_argument("LCM URL '" + url + "': the port is not a number in 1..65535");
+  std::string_view opts = q == std::string_view::npos ? std::string_view{} : rest.substr(q + 1);
+  while (!opts.empty()) {
+    const std::size_t amp = opts.find('&');
+    const std::string_view kv = opts.substr(0, amp);
+    opts = amp == std::string_view::npos ? std::string_view{} : opts.substr(amp + 1);
+    constexpr std::string_view kBuf = "recv_buf_size=";
+    if (kv.substr(0, kBuf.size()) != kBuf) continue;  // ttl= and the rest concern the sender
+    if (!parse_int(kv.substr(kBuf.size()), g.recv_buf_bytes) || g.recv_buf_bytes < 1 || g.recv_buf_bytes > (1 << 30))
+      throw std::invalid_argument("LCM URL '" + url + "': recv_buf_size is not a byte count in 1..2^30");
+  }
+  in_addr a{};
+  if (inet_pton(AF_INET, g.address.c_str(), &a) != 1 || !IN_MULTICAST(ntohl(a.s_addr)))
+    throw std::invalid_argument("LCM URL '" + url + "': '" + g.address + "' is not an IPv4 multicast address");
+  return g;
+}
+
+DatagramBatch::DatagramBatch()
+    : storage_(std::make_unique<unsigned char[]>(static_cast<std::size_t>(kBatch) * kMaxDatagram)) {
+  for (int i = 0; i < kBatch; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    iov_[k] = {storage_.get() + k * kMaxDatagram, kMaxDatagram};
+    messages_[k].msg_hdr.msg_iov = &iov_[k];
+    messages_[k].msg_hdr.msg_iovlen = 1;
+    messages_[k].msg_hdr.msg_name = &sources_[k];
+  }
+}
+
+int DatagramBatch::receive(int fd) noexcept {
+  for (auto& m : messages_) m.msg_len = 0, m.msg_hdr.msg_namelen = sizeof(sockaddr_in);
+  const int n = ::recvmmsg(fd, messages_.data(), kBatch, MSG_DONTWAIT, nullptr);
+  return n < 0 ? 0 : n;  // EAGAIN: empty; any other error shows as silence, as with LCM
+}
+
+UdpmReceiver::UdpmReceiver(const UdpmGroup& group) {
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) fail("socket()");
+  try {
+    const int one = 1, zero = 0;
+    if (::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one)) != 0) fail("SO_REUSEADDR");
+    if (group.recv_buf_bytes > 0) {
+      const int want = static_cast<int>(group.recv_buf_bytes);
+      if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &want, sizeof(want)) != 0) fail("SO_RCVBUF");
+    }
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_addr.s_addr = htonl(INADDR_ANY);
+    addr.sin_port = htons(static_cast<std::uint16_t>(group.port));
+    if (::bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0)
+      fail("bind() to port " + std::to_string(group.port));
+    ip_mreq mreq{};
+    inet_pton(AF_INET, group.address.c_str(), &mreq.imr_multiaddr);
+    mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+    if (::setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof(mreq)) != 0)
+      fail("joining " + group.address + " (no multicast route? try: ip route add 224.0.0.0/4 dev lo)");
+    // Only the group joined here, not every group some other socket of this host joined on the port.
+    ::setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof(zero));
+  } catch (...) {
+    ::close(fd_);
+    throw;
+  }
+}
+
+UdpmReceiver::~UdpmReceiver() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+int UdpmReceiver::granted_recv_buf() const noexcept {
+  int buf = -1;
+  socklen_t len = sizeof(buf);
+  return ::getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buf, &len) == 0 ? buf : -1;
+}
+
+}  // namespace phaselead::tools
