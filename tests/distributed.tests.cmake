@@ -7,7 +7,8 @@ if(TARGET phaselead-leader AND TARGET phaselead-follower AND TARGET phaselead-ne
   target_link_libraries(hostile_publisher PRIVATE phaselead_tools)
   foreach(case vs_sim vs_sim_two_port vs_sim_adaptive_two_port two_hosts three_clocks never_joins link_lost bridge lcm_logger lcm_report follower_killed no_shim hash_mismatch bad_messages
                hostile_forged_force hostile_forged_done hostile_replay hostile_far_future
-               hostile_flood_shim hostile_flood_follower hostile_flood_leader hostile_flood_control netshim_killed)
+               hostile_flood_shim hostile_flood_follower hostile_flood_leader hostile_flood_control netshim_killed
+               network_outage)
     add_test(NAME distributed.${case}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_integration.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${case})
     set_tests_properties(distributed.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS distributed RUN_SERIAL TRUE)

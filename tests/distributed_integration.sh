@@ -6,6 +6,7 @@
 # CASE: vs_sim | vs_sim_two_port | vs_sim_adaptive_two_port | two_hosts | three_clocks | never_joins | link_lost | bridge | lcm_logger | lcm_report | follower_killed | no_shim | hash_mismatch | bad_messages
 #       | hostile_forged_force | hostile_forged_done | hostile_replay | hostile_far_future
 #       | hostile_flood_shim | hostile_flood_follower | hostile_flood_leader | hostile_flood_control | netshim_killed
+#       | network_outage
 set -uo pipefail
 BUILD="$(readlink -f "$1")"
 SRC="$(readlink -f "$2")"
@@ -441,6 +442,32 @@ netshim_killed)
     echo "exit codes: leader $RL follower $RF restarted netshim $RS"
     [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" --duration 9 --seed 3 || fail "a process failed around the netshim restart"
   restart_checks
+  ;;
+network_outage)
+  # The netshim drops every data message sent in 4.0-6.0 s (a 2 s network outage, both
+  # directions): the leader ramps the force to zero within its stale limit and holds it, data
+  # flows again within 1 s of the outage's end with no manual step, every process exits 0 (an
+  # outage is not an attack), and the shim's statistics name the outage and what it dropped.
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; shift 3
+    "$B/netshim/phaselead-netshim" "$S" "$@" --outage 4.0 2.0 --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1; RL=$?
+    wait $FO; RF=$?; wait $SH; RS=$?
+    echo "exit codes: leader $RL follower $RF netshim $RS"; grep "outage" "$D/netshim.log"
+    [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" --duration 9 --seed 3 || fail "a process failed around the outage"
+  grep "stale input at" "$OUT/leader.log" || fail "the leader's report does not name the stale episode"
+  echo "0 2.0" > "$OUT/kill_restart"  # restart_checks reads the dead time: the outage's length
+  restart_checks
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "outage statistics"
+import json, sys
+N = json.load(open(f"{sys.argv[1]}/netshim_stats.json"))
+o = N["outage"]
+print("netshim outage", o, "dropped", {d: N[d]["outage"] for d in ("leader_to_follower", "follower_to_leader")})
+assert o == {"start_s": 4.0, "duration_s": 2.0}
+for d in ("leader_to_follower", "follower_to_leader"):
+    assert 1990 <= N[d]["outage"] <= 2010, f"{d}: {N[d]['outage']} messages dropped in a 2 s outage at 1 kHz"
+PY
   ;;
 no_shim)
   # Leader and follower without the netshim: the handshake works (SESSION is never delayed) but

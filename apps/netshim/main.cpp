@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <thread>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -37,6 +38,13 @@ int main(int argc, char** argv) {
   app.add_option("--exit-after-leader", exit_after,
                  "exit this many seconds after the leader reports done (0: run until SIGINT/SIGTERM)")
       ->check(finite_in(0, 3600));
+  std::vector<double> outage;
+  app.add_option("--outage", outage,
+                 "fault injection: drop every data message sent in [START_S, START_S + DURATION_S) of the session, "
+                 "both directions (a network outage; counted as 'outage')")
+      ->expected(2)
+      ->type_name("START_S DURATION_S")
+      ->check(finite_in(0, 86400));
   BridgeSite site = BridgeSite::leader;
   std::string bridge_listen, bridge_peer;
   CLI::Option* site_given =
@@ -68,6 +76,14 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "phaselead-netshim: " << e.what() << "\n";
     return kExitUsage;
+  }
+  if (!outage.empty()) {
+    if (outage[1] <= 0) {
+      std::cerr << "phaselead-netshim: --outage: DURATION_S must be > 0\n";
+      return kExitUsage;
+    }
+    params.outage_start_s = outage[0];
+    params.outage_s = outage[1];
   }
   params.idle_exit_s = exit_after;
   params.clocks_synchronised = opt.clocks_synchronised();
@@ -133,6 +149,10 @@ int main(int argc, char** argv) {
                  j["leader_to_follower"]["forwarded"].get<std::uint64_t>(), j["leader_to_follower"]["lost_by_model"].get<std::uint64_t>(),
                  j["follower_to_leader"]["forwarded"].get<std::uint64_t>(), j["follower_to_leader"]["lost_by_model"].get<std::uint64_t>(),
                  l["p50"].get<double>(), l["p99"].get<double>(), l["max"].get<double>(), path);
+      if (params.outage_s > 0)
+        fmt::print("netshim: injected outage {:.3f}-{:.3f} s: dropped L->F {} F->L {}\n", params.outage_start_s,
+                   params.outage_start_s + params.outage_s, j["leader_to_follower"]["outage"].get<std::uint64_t>(),
+                   j["follower_to_leader"]["outage"].get<std::uint64_t>());
     }
     if (n_alarms > 0) {
       std::cerr << "phaselead-netshim: SECURITY ALARM: messages that were not the session's own were received "

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "phaselead/network/clock_map.hpp"
 #include "phaselead/network/delay_estimator.hpp"
 #include "phaselead/testbed/bilateral_sim.hpp"
 #include "transport/lcm_comm.hpp"
@@ -58,6 +59,8 @@ class SideRuntime {
   /// have read on time, and a message released for the next tick waits for that tick, so the
   /// processes keep the simulator's schedule through their own lateness.
   void set_read_phase(std::int64_t phase_us) noexcept { read_phase_us_ = phase_us; }
+  /// The map from this host's clock to the session's (null: this host's clock is the session's).
+  void set_clock(const ClockMap* map) noexcept { clock_ = map; }
   /// Messages a late tick left for a later one (each counted once).
   std::uint64_t held_for_later() const noexcept { return held_for_later_; }
 
@@ -105,6 +108,13 @@ class SideRuntime {
     delay_est_.add(last_measured_delay_s_, static_cast<double>(w.msg.utime - epoch_) * 1e-6);
   }
   double last_measured_delay_s() const noexcept { return last_measured_delay_s_; }
+  /// The clock map's current offset, session − local [s] (0 without a map): logged so that a
+  /// run across clocks shows its estimate over time (bench/soak.sh compares it with the truth).
+  double clock_offset_s() const noexcept {
+    if (!clock_) return 0.0;
+    const std::int64_t local = monotonic_ns();
+    return static_cast<double>(clock_->to_reference(local) - local) * 1e-9;
+  }
 
   /// Stamps the station's message in `w` for the wire (shared clock, session tick n, next
   /// sequence number, our instance) and queues it for the comm thread; a full queue is counted.
@@ -138,6 +148,7 @@ class SideRuntime {
   V axis_;  ///< unit vector
   Side side_;
   std::int64_t epoch_ = 0;
+  const ClockMap* clock_ = nullptr;
   LcmComm* comm_ = nullptr;
 
  private:

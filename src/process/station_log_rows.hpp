@@ -29,6 +29,7 @@ struct FollowerLogRow {
   std::int64_t tick = 0;
   double t = 0, xf = 0, vf = 0, f_env = 0, f_env_meas = 0, target = 0, delay_l2f = 0;
   double delay_l2f_meas = 0, delay_l2f_meas_filtered = 0;  ///< [s] as LeaderLogRow's delay_f2l_meas*
+  double clock_offset = 0;  ///< [s] the estimated session − local clock offset at this tick
   bool stale = false;
   std::int64_t wake_latency_ns = 0;
 };
@@ -75,6 +76,7 @@ constexpr void for_each_field(Row& r, Visitor&& v) {
   v(LogField{"wake_latency_ns", "ns"}, r.wake_latency_ns);
   v(LogField{"delay_l2f_meas", "s", true}, r.delay_l2f_meas);
   v(LogField{"delay_l2f_meas_filtered", "s", true}, r.delay_l2f_meas_filtered);
+  v(LogField{"clock_offset", "s"}, r.clock_offset);
 }
 
 }  // namespace phaselead::tools

@@ -48,4 +48,14 @@ nlohmann::json stale_episodes(const std::vector<LeaderLogRow>& rows, std::int64_
   return eps;
 }
 
+std::string describe_stale_episode(const nlohmann::json& e) {
+  const double at = e["stale_at_s"].get<double>();
+  std::string out = fmt::format("stale input at {:.3f} s", at);
+  if (!e["zero_force_at_s"].is_null())
+    out += fmt::format(", force at zero {:.0f} ms later", (e["zero_force_at_s"].get<double>() - at) * 1e3);
+  if (e["fresh_again_at_s"].is_null()) return out + ", never fresh again";
+  const double fresh = e["fresh_again_at_s"].get<double>();
+  return out + fmt::format(", fresh again at {:.3f} s ({:.2f} s stale)", fresh, fresh - at);
+}
+
 }  // namespace phaselead::tools

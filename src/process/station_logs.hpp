@@ -16,5 +16,8 @@ void write_follower_csv(const std::string& path, const std::vector<FollowerLogRo
 /// Stale episodes of the leader from its log: when the input went stale, when the reflected
 /// force reached zero (safe state), when fresh input returned.
 nlohmann::json stale_episodes(const std::vector<LeaderLogRow>& rows, std::int64_t n);
+/// One episode of stale_episodes() in words: when the input went stale, when the force reached
+/// zero, when data was fresh again and how long that took.
+std::string describe_stale_episode(const nlohmann::json& episode);
 
 }  // namespace phaselead::tools

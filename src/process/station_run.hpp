@@ -128,6 +128,7 @@ class StationRun {
     if (!Role::kOwnsSession && !tsp.clocks_synchronised) comm_->set_clock(&sync_->clock());
     try {
       rt_ = std::make_unique<Runtime>(cfg_, session_->instance_id());
+      if (!Role::kOwnsSession && !tsp.clocks_synchronised) rt_->set_clock(&sync_->clock());
       rt_->connect(*comm_, hash_, validation_for(cfg_, hash_), &session_->bound_instance(Role::kPeerRole));
     } catch (const std::exception& e) {
       return fail(e.what(), kExitUsage);
@@ -356,6 +357,8 @@ class StationRun {
                     "deadline misses {} (caught up {}), logs in {}",
                     s.cycles, s.latency_min_ns / 1e3, s.latency_avg_ns / 1e3, s.latency_p99_ns / 1e3,
                     s.latency_p999_ns / 1e3, s.latency_max_ns / 1e3, s.deadline_misses, caught_up_, dir.string()));
+    if (j.contains("stale_episodes"))
+      for (const auto& e : j["stale_episodes"]) say(describe_stale_episode(e));
     out.peer_silent_s = health_->silent_s();
     out.stale_after_s = lhp_.stale_after_s;
     out.security_alarms = security_alarms(*comm_, &out.security_summary);

@@ -184,6 +184,7 @@ class FollowerRuntime : public SideRuntime<Dof, Side, FollowerLogRow> {
       row->delay_l2f = k.delay_s;
       row->delay_l2f_meas = this->last_measured_delay_s();
       row->delay_l2f_meas_filtered = this->delay_estimate().estimate();
+      row->clock_offset = this->clock_offset_s();
       row->stale = k.stale;
     }
     this->check_finite(k.command.sum());

@@ -111,6 +111,10 @@ Reject NetShim::on_data(int channel, const void* data, int size) {
     dir.lost.fetch_add(1, std::memory_order_relaxed);
     return Reject::accepted;
   }
+  if (params_.outage_s > 0 && t_s >= params_.outage_start_s && t_s < params_.outage_start_s + params_.outage_s) {
+    dir.outage.fetch_add(1, std::memory_order_relaxed);
+    return Reject::accepted;
+  }
   static thread_local Pending p;  // comm thread only; 8 KiB kept off its stack
   p.arrival_s = t_s + dec.delay_s;
   if (params_.release_grid_s > 0)
@@ -203,6 +207,7 @@ nlohmann::json NetShim::statistics() const {
                    {"lost_by_model", x.lost.load()},  {"overflow", x.overflow.load()},
                    {"rejected", x.rejected.load()}, {"before_session", x.before_session.load()},
                    {"before_clock_sync", x.before_clock_sync.load()}, {"missing", x.missing.load()},
+                   {"outage", x.outage.load()},
                    {"fifo_compatible", models_[d]->fifo_compatible()}};
   }
   auto us = [](double ns) { return ns / 1000.0; };
@@ -213,6 +218,7 @@ nlohmann::json NetShim::statistics() const {
                       {"p99", us(lateness_.quantile_ns(0.99))},
                       {"p99_9", us(lateness_.quantile_ns(0.999))},
                       {"max", us(lateness_.max_ns())}};
+  if (params_.outage_s > 0) j["outage"] = {{"start_s", params_.outage_start_s}, {"duration_s", params_.outage_s}};
   j["reorders_handled"] = reorders_;
   j["clock"] = to_json(sync_->status());
   j["in_flight_at_exit"] = line_[0]->size() + line_[1]->size();

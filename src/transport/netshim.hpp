@@ -69,6 +69,12 @@ struct NetShimParams {
   /// Bridge mode (transport/udp_bridge.hpp): data arrives from the peer site through
   /// on_remote_data() instead of the local LCM; the delay model applies to it all the same.
   bool remote_data{false};
+  /// A network outage (fault injection, --outage START_S DURATION_S): every data message whose
+  /// source time lies in [outage_start_s, outage_start_s + outage_s) is dropped in both
+  /// directions and counted as `outage`, after the delay model has decided on it, so the
+  /// delays after the outage are the ones a run without it has. outage_s = 0: none.
+  double outage_start_s{0};
+  double outage_s{0};
 };
 
 class NetShim {
@@ -86,7 +92,8 @@ class NetShim {
   };
   struct Direction {
     std::atomic<std::uint64_t> received{0}, rejected{0}, before_session{0}, lost{0}, overflow{0},
-        forwarded{0}, before_clock_sync{0}, missing{0};  // missing: sequence gaps of accepted messages
+        forwarded{0}, before_clock_sync{0}, missing{0},  // missing: sequence gaps of accepted messages
+        outage{0};                                       // dropped by the injected outage
   };
   static constexpr std::int64_t kMaxSleepNs = 20'000'000;  ///< bounded sleeps: signals honoured
 
