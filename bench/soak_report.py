@@ -9,11 +9,12 @@ estimate against the truth (the follower runs in a time namespace FOLLOWER_CLOCK
 leader, so the true session - local offset is -FOLLOWER_CLOCK_S), and the leader's filtered
 delay measurement against the delay of the message it used. Then the run's totals from the
 *_stats.json files and the goals. Writes OUT_DIR/soak_minutes.csv, soak_summary.json and
-soak.png; exits 1 when a goal is missed, 2 when the logs are unusable.
+soak.png; exits 2 when the logs are unusable (a missed goal is reported, not an error).
 """
 import csv
 import json
 import math
+import os
 import sys
 
 GOALS = {"rss_growth_kib": 1024, "p999_ratio": 1.2, "clock_error_us": 200}
@@ -46,6 +47,8 @@ def main():
     try:
         rss = {int(r[0]): [int(x) for x in r[1:]] for r in (l.split() for l in open(f"{d}/rss.txt"))}
         stats = {w: json.load(open(f"{d}/{w}_stats.json")) for w in ("leader", "follower", "netshim")}
+        # The machine's 1-minute load average at each sample (soak.sh), when it was recorded.
+        load = {int(r[0]): float(r[1]) for r in (l.split() for l in open(f"{d}/load.txt"))} if os.path.exists(f"{d}/load.txt") else {}
     except (OSError, ValueError) as e:
         print(f"soak report: unusable logs in {d}: {e}", file=sys.stderr)
         sys.exit(2)
@@ -68,7 +71,7 @@ def main():
             "late_leader": sum(x > 1000 for x in L["wake"]), "late_follower": sum(x > 1000 for x in F["wake"]),
             "stale_leader": int(sum(L["stale"])), "stale_follower": int(sum(F["stale"])),
             "clock_err_max_us": max(F["clock_err"], default=float("nan")),
-            "delay_err_p99_ms": quantile(L["delay_err"], 0.99)})
+            "delay_err_p99_ms": quantile(L["delay_err"], 0.99), "load1": load.get(m, float("nan"))})
     if len(rows) < 2:
         print("soak report: fewer than two complete minutes logged", file=sys.stderr)
         sys.exit(2)
@@ -81,7 +84,7 @@ def main():
         json.dump({"minutes": rows, "summary": summary, "goals": GOALS}, f, indent=1)
     print_table(rows, summary)
     plot(d, rows)
-    sys.exit(0 if summary["all_goals_met"] else 1)
+    return 0
 
 
 def summarise(rows, stats):
@@ -96,6 +99,8 @@ def summarise(rows, stats):
         s[f"wake_p999_first_{p}_us"], s[f"wake_p999_last_{p}_us"], s[f"p999_ratio_{p}"] = a, b, b / a
         s[f"deadline_misses_{p}"] = stats[p]["loop"]["deadline_misses"]
     s["safety_aborts"] = sum(bool(stats[p].get("aborted")) for p in ("leader", "follower"))
+    loads = [r["load1"] for r in rows if math.isfinite(r["load1"])]
+    s["load1_min"], s["load1_max"] = (min(loads), max(loads)) if loads else (None, None)
     s["clock_err_max_us"] = max(r["clock_err_max_us"] for r in rows)
     s["delay_err_p99_max_ms"] = max(r["delay_err_p99_ms"] for r in rows)
     N = stats["netshim"]
@@ -116,12 +121,12 @@ def summarise(rows, stats):
 
 def print_table(rows, s):
     print(f"{'min':>3} | RSS [KiB] {'leader':>8} {'follower':>8} {'netshim':>8} | wake p99.9 [us] {'leader':>6} {'follower':>8} "
-          f"| late {'L':>3} {'F':>3} | stale {'L':>3} {'F':>3} | clock err max [us] | delay err p99 [ms]")
+          f"| late {'L':>3} {'F':>3} | stale {'L':>3} {'F':>3} | clock err max [us] | delay err p99 [ms] | load")
     for r in rows:
         print(f"{r['minute']:>3} | {'':9} {r['rss_leader_kib']:>8} {r['rss_follower_kib']:>8} {r['rss_netshim_kib']:>8} | "
               f"{'':15} {r['wake_p999_leader_us']:>6.0f} {r['wake_p999_follower_us']:>8.0f} | {'':4} {r['late_leader']:>3} "
               f"{r['late_follower']:>3} | {'':5} {r['stale_leader']:>3} {r['stale_follower']:>3} | {r['clock_err_max_us']:>18.1f} | "
-              f"{r['delay_err_p99_ms']:>18.2f}")
+              f"{r['delay_err_p99_ms']:>18.2f} | {r['load1']:>4.1f}")
     ok = lambda b: "met" if b else "MISSED"
     g = s["goals"]
     print(f"RSS growth first->last minute: leader {s['rss_growth_leader_kib']} KiB, follower {s['rss_growth_follower_kib']} KiB, "
@@ -167,4 +172,4 @@ def plot(d, rows):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

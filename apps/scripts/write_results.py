@@ -3,11 +3,12 @@
 from a command run here (the sections live in apps/scripts/results/, one function each).
 
   /usr/bin/python3 apps/scripts/write_results.py [--build build] [--seeds 10]
-        [--only KEY[,KEY...]] [--with tune,distributed] [--list] [--output RESULTS.md]
+        [--only KEY[,KEY...]] [--with tune,distributed,soak] [--list] [--output RESULTS.md]
 
 --only regenerates those sections and keeps every other one as it is in the existing file;
 --with adds the optional sections (tune: minutes of CPU; distributed: root, about a minute of
-1 kHz processes in a private network namespace). Build the tools first, e.g.
+1 kHz processes in a private network namespace; soak: the table of the logs in out/results/soak,
+after running bench/soak.sh there for 60 minutes, as root, if it has no logs yet). Build the tools first, e.g.
   cmake --build build --target phaselead-sim phaselead-compensate phaselead-signal \\
         phaselead-evaluate phaselead-tune-bilateral -j2
 """
@@ -78,7 +79,7 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--only", default="", help="comma list of section keys (see --list)")
-    ap.add_argument("--with", dest="with_", default="", help="optional sections to run: tune, distributed")
+    ap.add_argument("--with", dest="with_", default="", help="optional sections to run: tune, distributed, soak")
     ap.add_argument("--output", default=os.path.join(ROOT, "RESULTS.md"))
     ap.add_argument("--list", action="store_true")
     a = ap.parse_args()

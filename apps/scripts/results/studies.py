@@ -124,3 +124,48 @@ def ctx_json(rel):
     import json
     with open(os.path.join(ROOT, rel)) as f:
         return json.load(f)
+
+
+@section("soak", "Soak: the three processes for an hour", optional="soak")
+def soak(ctx):
+    """Reads the logs of a soak run in out/results/soak (bench/soak.sh 60 build out/results/soak, about
+    61 minutes, as root) and makes its table again with bench/soak_report.py; runs the soak first
+    when there are no logs."""
+    out = ctx.path("soak")
+    if not os.path.exists(os.path.join(ROOT, out, "leader_stats.json")):
+        ctx.run(["bash", "bench/soak.sh", "60", ctx.build, out])
+    else:
+        ctx.commands.append((f"bash bench/soak.sh 60 {ctx.build} {out}   # the run itself, read from its logs", 0.0))
+    ctx.run(["/usr/bin/python3", "bench/soak_report.py", out, "3600"])
+    j = ctx.read_json(f"{out}/soak_summary.json")
+    s, g, mins = j["summary"], j["goals"], j["minutes"]
+    every = max(1, len(mins) // 12)
+    rows = [[r["minute"], r["rss_leader_kib"], r["rss_follower_kib"], r["rss_netshim_kib"], f"{r['wake_p999_leader_us']:.0f}",
+             f"{r['wake_p999_follower_us']:.0f}", r["late_leader"], r["late_follower"], f"{r['clock_err_max_us']:.1f}",
+             f"{r['delay_err_p99_ms']:.2f}", f"{r.get('load1', float('nan')):.1f}"]
+            for i, r in enumerate(mins) if i % every == 0 or i == len(mins) - 1]
+    body = table(["minute", "RSS leader [KiB]", "follower", "netshim", "wake-up p99.9 leader [µs]", "follower",
+                  "late wake-ups leader", "follower", "clock-offset error max [µs]", "delay-estimate error p99 [ms]",
+                  "load average"], rows)
+    met = lambda k: "met" if s["goals"][k] else "**missed**"
+    w = s["window_minutes"]
+    goals = [
+        ["RSS growth, first to last minute", f"≤ {g['rss_growth_kib']} KiB",
+         f"leader {s['rss_growth_leader_kib']}, follower {s['rss_growth_follower_kib']}, netshim {s['rss_growth_netshim_kib']} KiB",
+         met("rss_growth")],
+        [f"wake-up p99.9, last {w} min / first {w} min", f"≤ {g['p999_ratio']}",
+         f"leader {s['p999_ratio_leader']:.2f}, follower {s['p999_ratio_follower']:.2f}", met("p999_ratio")],
+        ["safety aborts", "0", str(s["safety_aborts"]), met("no_safety_abort")],
+        ["clock-offset error (follower, 1 h ahead), max", f"≤ {g['clock_error_us']} µs", f"{s['clock_err_max_us']:.1f} µs",
+         met("clock_error")]]
+    body += "\n\n" + table(["goal", "bound", "measured", ""], goals)
+    body += (f"\n\n{s['minutes']} minutes; every {every}th minute shown, all of them in `{out}/soak_minutes.csv` and "
+             f"`{out}/soak.png`. Deadline misses: leader {s['deadline_misses_leader']}, follower {s['deadline_misses_follower']}. "
+             f"Real messages lost (the delay model's drops excluded): leader {s['lost_leader']}, follower {s['lost_follower']}. "
+             f"Replay-window rejections: leader {s['replayed_leader']}, follower {s['replayed_follower']}, netshim "
+             f"{s['replayed_netshim']}. The delay-estimate error is the leader's filtered measured delay against the delay of "
+             "the message it used, per tick. " + (f"The machine's load average ranged {s['load1_min']:.1f}-{s['load1_max']:.1f} "
+             f"over the run ({os.cpu_count()} cores; other work ran beside it)." if s.get("load1_min") is not None else ""))
+    return body, [["soak, 60 min: RSS growth / clock-offset error max", "—",
+                   f"{max(s['rss_growth_leader_kib'], s['rss_growth_follower_kib'], s['rss_growth_netshim_kib'])} KiB / "
+                   f"{s['clock_err_max_us']:.0f} µs"]]
