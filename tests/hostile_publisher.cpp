@@ -1,4 +1,4 @@
-// Test helper for the hostile-traffic integration tests (tests/distributed_integration.sh,
+// Test helper for the hostile-traffic integration tests (tests/distributed_hostile.sh,
 // hostile_* cases): a fourth process on the network that knows everything public — the message
 // types, the configuration hash and instance ids it sniffs in clear, the key id — but not the
 // session key. It never runs outside a test's private network namespace.
