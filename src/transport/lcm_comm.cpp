@@ -73,7 +73,8 @@ ChannelCounters& LcmComm::add_inbound(const std::string& channel, std::unique_pt
   Inbound* raw = in.get();
   const std::size_t g = group_of(channel);
   receiving_[g] = true;
-  if (const std::optional<UdpmGroup> group = parse_udpm_url(urls_[g])) {
+  if (std::optional<UdpmGroup> group = parse_udpm_url(urls_[g])) {
+    if (group->recv_buf_bytes == 0) group->recv_buf_bytes = kRecvBufBytes;  // --lcm-groups shared, unset
     if (!receivers_[g]) receivers_[g] = std::make_unique<UdpmReceiver>(*group);
     routes_[g].push_back(raw);
     inbound_.push_back(std::move(in));
