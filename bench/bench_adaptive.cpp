@@ -1,18 +1,22 @@
 // Benchmarks of the shipped default compensator (issue 9): the whole one-port tick (receive +
 // output, whole bank, AdaptiveParams::defaults()), each bank member alone, the start-up transient
-// tick, the paper method's one-port tick at its shipped default (RbmflcParams{}), and the adaptive
+// tick, the paper method's one-port tick at its shipped default (RbmflcParams{}), the bank with
+// the model member a bilateral one-port session adds (members/model_member.hpp), and the adaptive
 // two-port's halves: the follower's update (bank + scoring + collapse), the leader's regeneration.
 // Each reports allocs/iter from the malloc-counting hook (must be 0).
 // Run: build/bench/bench_adaptive --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
 #include "phaselead/compensation/adaptive_compensator.hpp"
 #include "phaselead/compensation/adaptive_two_port.hpp"
+#include "phaselead/compensation/command_window.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
+#include "phaselead/devices/viscoelastic_wall.hpp"
 #include "phaselead/signals/signal_corpus.hpp"
 
 using namespace phaselead;
@@ -97,6 +101,50 @@ void BM_PaperOnePortTick(benchmark::State& state) {
   run_ticks<decltype(c), double, 1>(state, c, 20000);
 }
 BENCHMARK(BM_PaperOnePortTick);
+
+// The leader's tick with the shipped bank plus the model member, fed its contexts: the command
+// sent now goes into the window, the follower sample of `delay` ago arrives with its state (on
+// the command it tracked `delay` before that, pressing 0.23 .. 0.27 m into the paper's wall at
+// 0.22 m), the model member re-simulates `delay` of follower ticks. Arg: one-way delay [ms].
+void BM_BankWithModelTick(benchmark::State& state) {
+  const double delay = static_cast<double>(state.range(0)) * 1e-3;
+  AdaptiveParams a = AdaptiveParams::defaults(kDt);
+  a.bank.of<ModelMember>() = {ModelMemberParams{}};
+  AdaptiveCompensator<double, 1> c(a);
+  CommandWindow window(a.bank.of<ModelMember>()[0].model.history_capacity, 1);
+  const ViscoelasticWall<double, 1> wall{};
+  Eigen::Matrix<double, 1, 1> x, v, f, out;
+  auto press = [&](double t) {
+    x[0] = 0.25 + 0.02 * std::sin(2 * M_PI * t);
+    v[0] = 0.02 * 2 * M_PI * std::cos(2 * M_PI * t);
+  };
+  std::int64_t n = 0;
+  auto tick = [&] {
+    const double t = static_cast<double>(n) * kDt;
+    press(t);
+    window.push(to_utime(t), x, v);
+    const CommandHistory h = window.view();
+    const double ts = t - delay, tracked = ts - delay;
+    if (tracked >= 0) {
+      press(tracked);
+      f[0] = wall.magnitude(x, v);
+      const RemoteState remote{{x.data(), 1}, {v.data(), 1}, to_utime(tracked)};
+      c.receive(f, ts, n, t, &remote, &h);
+    }
+    c.output(t, out, &h);
+    ++n;
+  };
+  for (; n < 60000;) tick();
+  if (!c.bank().members<ModelMember>()[0].model().environment().has_model()) state.SkipWithError("no contact model after warm-up");
+  phaselead::testing::AllocationCounter allocs;
+  for (auto _ : state) {
+    tick();
+    benchmark::DoNotOptimize(out.data());
+  }
+  report_allocs(state, allocs.count());
+  state.counters["members"] = c.bank().size();
+}
+BENCHMARK(BM_BankWithModelTick)->Arg(60)->Arg(100);
 
 // Each member alone (a one-member bank, mixer included), at the shipped parameters.
 void BM_Member(benchmark::State& state) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -67,8 +68,8 @@ struct Toy {
    private:
     static double evaluate(double y, double gain, int j, double ts, const MemberQuery& q) noexcept {
       double v = y + gain * (q.t - ts);
-      if (q.commands && !q.commands->times.empty())
-        v += q.commands->positions[(q.commands->times.size() - 1) * static_cast<std::size_t>(q.commands->dof) + static_cast<std::size_t>(j)];
+      if (q.commands && !q.commands->utimes.empty())
+        v += q.commands->positions[(q.commands->utimes.size() - 1) * static_cast<std::size_t>(q.commands->dof) + static_cast<std::size_t>(j)];
       return v;
     }
     double gain_;
@@ -119,9 +120,10 @@ TEST(BankMembers, ContextsReachTheMembers) {
   PredictorBank<double, 2, SendingKinds> bank(a.bank, 2);
   EXPECT_EQ(bank.name(2), "toy-steep");
   EXPECT_EQ(bank.hold_index(), 3);
-  const std::vector<double> position{0.25, -1.0}, times{0.9, 1.0}, commands{0.0, 0.0, 3.0, 5.0};
-  const RemoteState remote{position, {}, 0.95};
-  const CommandHistory history{times, commands, {}, 2};
+  const std::vector<double> position{0.25, -1.0}, commands{0.0, 0.0, 3.0, 5.0};
+  const std::vector<std::int64_t> utimes{900'000, 1'000'000};
+  const RemoteState remote{position, {}, 950'000};
+  const CommandHistory history{utimes, commands, {}, 2};
   bank.receive(Eigen::Vector2d(1.0, 2.0), 1.0, &remote);
   PredictorBank<double, 2, SendingKinds>::Predictions pred(bank.size(), 2);
   bank.predict(MemberQuery{1.1, &history}, pred);
@@ -142,8 +144,9 @@ TEST(BankMembers, ContextsReachTheMembers) {
 // (with its command history); a member that sends nothing counts as hold.
 TEST(BankMembers, TwoPortSendsOwnBlocksOrCountsThemAsHold) {
   const auto y = signals::generate_signal(signals::SignalKind::kReaching, 3, 4.0, 1000.0);
-  const std::vector<double> times{0.0}, commands{0.75};
-  const CommandHistory history{times, commands, {}, 1};
+  const std::vector<double> commands{0.75};
+  const std::vector<std::int64_t> utimes{0};
+  const CommandHistory history{utimes, commands, {}, 1};
   auto run = [&](auto src, auto regen, bool own) {
     EXPECT_EQ(src.layout().size, 3 + (own ? 4 : 0)) << "polynomial, then weight + block per toy member";
     Eigen::Matrix<double, 1, 1> in, out;

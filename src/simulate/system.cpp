@@ -73,6 +73,10 @@ LeaderStationParams leader_station(const Scenario& s) {
   l.predictor = c.predictor;
   l.adaptive = adaptive_bank(s);
   l.model = model_predictor(s);
+  // The one-port bank at the leader also runs the model member: the leader station hands it the
+  // follower's reported state and the commands it sent (members/model_member.hpp). Not in the
+  // two-port, whose follower has neither and whose message it does not fit (counted as hold).
+  if (c.mode == CompensatorMode::one_port) l.adaptive.bank.of<ModelMember>().push_back({"model", l.model});
   l.switch_on_s = c.switch_on_s;
   l.output_min = c.output.min;
   l.output_max = c.output.max;

@@ -1,6 +1,7 @@
 #pragma once
 // The self-adapting one-port compensator, the library's default (ARCHITECTURE.md, "The default compensator is a bank mixed by realised errors"): a
-// PredictorBank (several R-BMFLC configurations, linear, Kalman, damped trends, hold) mixed
+// PredictorBank (several R-BMFLC configurations, linear, Kalman, damped trends, hold; at a
+// bilateral leader the model member too, members/model_member.hpp) mixed
 // online by the realised errors of each member (RealisedErrorMixer: the prediction made for time
 // t is scored when the sample of time t arrives, one delay later). Same receive/output interface
 // as OnePortCompensator; output limits (output_limits.hpp) are applied to every member before it
@@ -108,25 +109,28 @@ class AdaptiveCompensator {
   void set_safe_value(const Sample& v) noexcept { safe_ = v; }
 
   /// A sample taken at source time t_source arrived at receiver time t_arrival (n_source is
-  /// unused: every sample updates every member).
+  /// unused: every sample updates every member). `remote`: what the remote side reported with
+  /// it; `commands`: the receiver's own recent commands (members/member_context.hpp; null: the
+  /// members that model the remote side hold).
   template <typename Derived>
-  void receive(const Eigen::MatrixBase<Derived>& y, double t_source, std::int64_t n_source, double t_arrival) noexcept {
+  void receive(const Eigen::MatrixBase<Derived>& y, double t_source, std::int64_t n_source, double t_arrival,
+               const RemoteState* remote = nullptr, const CommandHistory* commands = nullptr) noexcept {
     (void)n_source;
     y_ = y.template cast<Scalar>();
     mixer_.observe(y_, t_source);
-    bank_.receive(y_, t_source);
-    predict(t_arrival, pred_);
+    bank_.receive(y_, t_source, remote);
+    predict(MemberQuery{t_arrival, commands}, pred_);
     mixer_.push(pred_, t_arrival);
-    if (p_.xi != 1.0) predict(output_time(t_arrival), pred_);
+    if (p_.xi != 1.0) predict(MemberQuery{output_time(t_arrival), commands}, pred_);
     mixer_.mix(pred_, cached_);
     p_.limits.apply_to(cached_);  // Σ w = 1 up to rounding: keep the mixture inside the limits exactly
     cached_t_ = t_arrival;
     ++received_;
   }
 
-  /// The mixture's prediction for receiver time t.
+  /// The mixture's prediction for receiver time t (`commands` as in receive()).
   template <typename Derived>
-  void output(double t, Eigen::MatrixBase<Derived>& out) const noexcept {
+  void output(double t, Eigen::MatrixBase<Derived>& out, const CommandHistory* commands = nullptr) const noexcept {
     using Out = typename Derived::Scalar;
     if (received_ == 0) {
       out = safe_.template cast<Out>();
@@ -136,7 +140,7 @@ class AdaptiveCompensator {
       out = cached_.template cast<Out>();
       return;
     }
-    predict(p_.xi != 1.0 ? output_time(t) : t, scratch_);
+    predict(MemberQuery{p_.xi != 1.0 ? output_time(t) : t, commands}, scratch_);
     mixer_.mix(scratch_, out);
     p_.limits.apply_to(out);
   }
@@ -148,7 +152,9 @@ class AdaptiveCompensator {
   }
 
   /// Every member's (limited) prediction for receiver time t, rows in member order.
-  void member_predictions(double t, Predictions& out) const noexcept { predict(t, out); }
+  void member_predictions(double t, Predictions& out, const CommandHistory* commands = nullptr) const noexcept {
+    predict(MemberQuery{t, commands}, out);
+  }
 
   [[nodiscard]] const Bank& bank() const noexcept { return bank_; }
   [[nodiscard]] const Mixer& mixer() const noexcept { return mixer_; }
@@ -161,8 +167,8 @@ class AdaptiveCompensator {
  private:
   /// The time the mixture is evaluated at for an output at t: the lead time with the output's ξ.
   double output_time(double t) const noexcept { return lead_time(bank_.last_source_time(), p_.xi, t); }
-  void predict(double t, Predictions& out) const noexcept {
-    bank_.predict(t, out);
+  void predict(const MemberQuery& q, Predictions& out) const noexcept {
+    bank_.predict(q, out);
     p_.limits.apply_to(out);
     for (Eigen::Index i = 0; i < out.size(); ++i)  // a diverged member must not poison the mixture
       if (!std::isfinite(static_cast<double>(out(i)))) out(i) = bank_.last_sample()[i / out.rows()];

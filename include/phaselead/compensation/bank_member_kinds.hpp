@@ -20,12 +20,13 @@
 #include "phaselead/compensation/members/kalman_member.hpp"
 #include "phaselead/compensation/members/linear_member.hpp"
 #include "phaselead/compensation/members/member_kind_list.hpp"
+#include "phaselead/compensation/members/model_member.hpp"
 #include "phaselead/compensation/members/rbmflc_member.hpp"
 #include "phaselead/compensation/predictor_bank_params.hpp"
 
 namespace phaselead {
 
-using BankMemberKinds = MemberKindList<RbmflcMember, LinearMember, KalmanMember, DampedTrendMember, HoldMember>;
+using BankMemberKinds = MemberKindList<RbmflcMember, LinearMember, KalmanMember, DampedTrendMember, HoldMember, ModelMember>;
 
 using PredictorBankParams = BankParams<BankMemberKinds>;
 

@@ -93,9 +93,11 @@ class ModelMediatedPredictor {
     env_.add(s.position, s.velocity, y);
   }
 
-  /// The force the follower measures at leader time t [s] (push-back convention).
-  template <class D>
-  void predict(double t, const History& history, Eigen::MatrixBase<D>& out) const noexcept {
+  /// The force the follower measures at leader time t [s] (push-back convention). `history`:
+  /// the leader's sent commands, a LeaderCommandHistory or anything with its look-ups (index_at,
+  /// size, time, position, velocity; the bank member's view of a CommandHistory).
+  template <class H, class D>
+  void predict(double t, const H& history, Eigen::MatrixBase<D>& out) const noexcept {
     if (!has_) { out.setZero(); return; }
     out = y_;
     if (!env_.has_model() || state_.tracked_utime == kNoTrackedState) return;

@@ -8,7 +8,8 @@
 //   2. tick(reading, now): builds the outgoing LeaderState (position, velocity, source time, tick),
 //      forms the reflected force -- the newest raw sample (compensator off or mode none), the
 //      one-port compensator output (predictor rbmflc: the paper's R-BMFLC; adaptive: the
-//      self-adapting bank, adaptive_compensator.hpp; model: the follower's loop and contact run
+//      self-adapting bank, adaptive_compensator.hpp, its model members fed the follower's reported
+//      state and the commands sent, command_window.hpp; model: the follower's loop and contact run
 //      forward under the commands sent since, model_mediated_compensator.hpp), or the two-port
 //      regenerator output (the
 //      R-BMFLC's, or the adaptive mixture's: adaptive_two_port.hpp) --, applies the stale-input
@@ -33,6 +34,7 @@
 
 #include "phaselead/compensation/adaptive_compensator.hpp"
 #include "phaselead/compensation/adaptive_two_port.hpp"
+#include "phaselead/compensation/command_window.hpp"
 #include "phaselead/compensation/delay_compensator.hpp"
 #include "phaselead/compensation/model_mediated_compensator.hpp"
 #include "phaselead/devices/device.hpp"
@@ -144,6 +146,9 @@ class LeaderStation {
       if (!(a.limits.min <= a.limits.max)) throw std::invalid_argument("leader station: adaptive limits and output limits do not overlap");
       if (p_.mode == CompensatorMode::one_port) {
         predictor_.template emplace<Adaptive>(a, Dof);
+        int capacity = 0;  // the bank's model members replay the commands sent: keep them
+        for (const auto& m : a.bank.template of<ModelMember>()) capacity = std::max(capacity, m.model.history_capacity);
+        if (capacity > 0) commands_ = CommandWindow(capacity, Dof);
       } else {
         n_weights_ = predictor_.template emplace<AdaptiveRegenerator>(a, Dof, p_.expected_delay_s + p_.stale_timeout_s).layout().size;
         if (n_weights_ > kMsgMaxWeights) throw std::invalid_argument("leader station: adaptive mixture larger than kMsgMaxWeights");
@@ -174,6 +179,7 @@ class LeaderStation {
         [&](auto& c) {
           using C = std::decay_t<decltype(c)>;
           if constexpr (std::is_same_v<C, Model>) c.receive(raw_, from_utime(m.utime), remote_state(m));
+          else if constexpr (std::is_same_v<C, Adaptive>) receive_with_context(c, m, now);
           else if constexpr (kReceivesSamples<C>) c.receive(raw_, from_utime(m.utime), m.tick, now);
         },
         predictor_);
@@ -209,6 +215,7 @@ class LeaderStation {
       k.state.velocity[i] = static_cast<double>(r.velocity[i]);
     }
     if (auto* model = std::get_if<Model>(&predictor_)) model->record(k.state.utime, r.position, r.velocity);
+    commands_.push(k.state.utime, r.position, r.velocity);  // no-op without a model member
 
     // stale detection and ramp
     const double newest = has_ ? from_utime(last_utime_) : start_time(now);
@@ -227,7 +234,9 @@ class LeaderStation {
     k.compensator_on = p_.mode != CompensatorMode::none && now + 1e-9 >= p_.switch_on_s;
     std::visit(
         [&](const auto& c) {
-          if constexpr (std::is_same_v<std::decay_t<decltype(c)>, std::monostate>) k.compensated = raw_;
+          using C = std::decay_t<decltype(c)>;
+          if constexpr (std::is_same_v<C, std::monostate>) k.compensated = raw_;
+          else if constexpr (std::is_same_v<C, Adaptive>) output_with_context(c, now, k.compensated);
           else c.output(now, k.compensated);
         },
         predictor_);
@@ -294,6 +303,19 @@ class LeaderStation {
     s.tracked_utime = m.tracked_utime;
     return s;
   }
+  /// The adaptive bank with its contexts: the follower's reported state (when finite) and the
+  /// commands sent, for its model members (members/model_member.hpp); null without any.
+  void receive_with_context(Adaptive& c, const FollowerForce& m, double now) noexcept {
+    const RemoteState remote{std::span<const double>(m.position.data(), Dof), std::span<const double>(m.velocity.data(), Dof),
+                             m.tracked_utime == kNoTrackedState ? RemoteState::kUnknownCommand : m.tracked_utime};
+    const bool context = commands_.capacity() > 0 && finite(m.position) && finite(m.velocity);
+    const CommandHistory h = commands_.view();
+    c.receive(raw_, from_utime(m.utime), m.tick, now, context ? &remote : nullptr, context ? &h : nullptr);
+  }
+  void output_with_context(const Adaptive& c, double now, V& out) const noexcept {
+    const CommandHistory h = commands_.view();
+    c.output(now, out, commands_.capacity() > 0 ? &h : nullptr);
+  }
   bool accept_time(std::int64_t utime) noexcept {
     if (has_ && utime <= last_utime_) { ++counters_.out_of_order; return false; }
     has_ = true;
@@ -311,6 +333,7 @@ class LeaderStation {
   ForcePredictor predictor_;
   typename Regenerator::Weights wbuf_;
   typename AdaptiveRegenerator::Coefficients cbuf_;
+  CommandWindow commands_;  ///< the commands sent, kept only for a bank with model members
   int n_weights_ = 0;
   V raw_ = V::Zero();
   Tick tick_{};

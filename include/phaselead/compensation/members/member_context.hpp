@@ -6,9 +6,12 @@
 // The contexts carry more than (y, t_s) for members that model the remote side instead of
 // extrapolating the signal: a member predicting the follower's force from a model of the
 // follower's loop and contact needs the follower's reported state with each sample and the
-// leader's own recent commands when it predicts. Members that only extrapolate ignore them; the
-// pointers may be null (the bank's callers pass what they have).
+// leader's own recent commands when it predicts (members/model_member.hpp; a leader keeps them in
+// a CommandWindow, command_window.hpp). Members that only extrapolate ignore them; the pointers
+// may be null (the bank's callers pass what they have: the leader station both, offline tools
+// neither).
 #include <Eigen/Core>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
@@ -28,15 +31,17 @@ struct BankSettings {
 struct RemoteState {
   std::span<const double> position;  ///< per DOF, at the sample's source time t_s
   std::span<const double> velocity;  ///< per DOF (empty: not reported)
-  /// [s] source (leader) time of the command the remote side was tracking at t_s (NaN: unknown).
-  double command_time = std::numeric_limits<double>::quiet_NaN();
+  /// [µs] source (leader) time of the command the remote side was tracking at t_s, on the same
+  /// clock as CommandHistory::utimes (kUnknownCommand: none, e.g. it was holding).
+  std::int64_t command_utime = kUnknownCommand;
+  static constexpr std::int64_t kUnknownCommand = -1;
 };
 
 /// The receiver's own recent commands (e.g. the leader's sent positions), oldest first.
 struct CommandHistory {
-  std::span<const double> times;       ///< [s] ascending
-  std::span<const double> positions;   ///< times.size() × dof, command k at [k * dof, (k + 1) * dof)
-  std::span<const double> velocities;  ///< same layout (empty: not kept)
+  std::span<const std::int64_t> utimes;  ///< [µs] ascending
+  std::span<const double> positions;     ///< utimes.size() × dof, command k at [k * dof, (k + 1) * dof)
+  std::span<const double> velocities;    ///< same layout (empty: not kept)
   int dof = 1;
 };
 
