@@ -22,3 +22,12 @@ add_test(NAME sim.plot COMMAND sh -c "\"$1\" \"$2\" --set scenario.duration_s=6 
 set_tests_properties(sim.plot PROPERTIES PASS_REGULAR_EXPRESSION "PNG ok" TIMEOUT 120)
 add_test(NAME sim.plot_needs_csv COMMAND ${_sim} ${_uni} --plot --no-csv --out-dir ${_d})
 set_tests_properties(sim.plot_needs_csv PROPERTIES WILL_FAIL TRUE)
+# An environment that changes during the run: phaselead-sim prints the prediction error's recovery.
+add_test(NAME sim.wall_change_recovery
+         COMMAND ${_sim} ${PROJECT_SOURCE_DIR}/scenarios/task_wall_moves_one_port.toml --no-csv --out-dir ${_d})
+set_tests_properties(sim.wall_change_recovery PROPERTIES
+  PASS_REGULAR_EXPRESSION "env. change: recovery \\[s\\] \\(within 2x\\) +- +0\\.[0-9][0-9]")
+add_test(NAME sim.wall_change_recovery_sweep
+         COMMAND ${_sim} ${PROJECT_SOURCE_DIR}/scenarios/task_wall_moves_one_port.toml --seeds 2 --no-csv --out-dir ${_d})
+set_tests_properties(sim.wall_change_recovery_sweep PROPERTIES
+  PASS_REGULAR_EXPRESSION "recovery_s +recovered")

@@ -1,6 +1,9 @@
 // Devices, operator and environment against hand-computed cases.
 #include <gtest/gtest.h>
 
+#include <initializer_list>
+#include <limits>
+
 #include "alloc_counter.hpp"
 #include "phaselead/devices/human_operator.hpp"
 #include "phaselead/devices/simulated_device.hpp"
@@ -29,6 +32,34 @@ TEST(Wall, Eq18HandComputed) {
   const V3 x = V3(1, 1, 0).normalized() * 0.24;
   EXPECT_NEAR(w3.magnitude(x, V3::Zero()), 8.0, 1e-12);
   EXPECT_NEAR(w3.force(x, V3::Zero()).norm(), 8.0, 1e-12);
+}
+
+// An environment that changes during the run: the wall moves 2 cm closer and stiffens at 1 s.
+TEST(Wall, ChangesOnceAtItsTime) {
+  WallParams p;
+  p.change_at_s = 1.0;
+  p.changed_position = 0.20;
+  p.changed_stiffness = 800.0;
+  ViscoelasticWall<double, 1> w(p);
+  PHASELEAD_EXPECT_NO_ALLOC(w.advance(0.999));
+  EXPECT_FALSE(w.changed());
+  EXPECT_EQ(w.magnitude(V1(0.21), V1(0.0)), 0.0);
+  EXPECT_NEAR(w.magnitude(V1(0.23), V1(0.2)), 5.0, 1e-12);
+  PHASELEAD_EXPECT_NO_ALLOC(w.advance(1.0));
+  EXPECT_TRUE(w.changed());
+  EXPECT_NEAR(w.magnitude(V1(0.21), V1(0.0)), 8.0, 1e-12);  // 800 * 0.01
+  EXPECT_NEAR(w.magnitude(V1(0.23), V1(0.2)), 25.0, 1e-12);  // 800 * 0.03 + 5 * 0.2 (damping unchanged)
+  w.advance(0.5);  // once changed, it stays changed
+  EXPECT_DOUBLE_EQ(w.current().position, 0.20);
+  EXPECT_DOUBLE_EQ(w.params().position, 0.22);
+  for (auto bad : std::initializer_list<void (*)(WallParams&)>{[](WallParams& q) { q.change_at_s = -1.0; }, [](WallParams& q) { q.changed_stiffness = -5.0; },
+                   [](WallParams& q) { q.changed_damping = std::numeric_limits<double>::infinity(); },
+                   [](WallParams& q) { q.changed_position = std::numeric_limits<double>::infinity(); }}) {
+    WallParams q = p;
+    bad(q);
+    EXPECT_THROW(q.validate(), std::invalid_argument);
+  }
+  EXPECT_FALSE(WallParams{}.changes());
 }
 
 TEST(Operator, ArmImpedanceHandComputed) {

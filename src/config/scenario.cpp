@@ -113,6 +113,19 @@ void read_environment(const toml::table& root, Scenario& s) {
   r.number("position", s.wall.position);
   r.number("stiffness", s.wall.stiffness);
   r.number("damping", s.wall.damping);
+  // A change during the run: the wall moves and/or stiffens at change_at_s (unchanged values
+  // stay); the changed values need the time, and the time must fall within the run.
+  const bool at = r.number("change_at_s", s.wall.change_at_s);
+  bool any = false;
+  for (auto [key, value] : {std::pair{"changed_position", &s.wall.changed_position},
+                            std::pair{"changed_stiffness", &s.wall.changed_stiffness},
+                            std::pair{"changed_damping", &s.wall.changed_damping}})
+    any = r.number(key, *value) || any;
+  if (any && !at) throw ToolError(where(s, "environment") + ": changed_position/stiffness/damping need change_at_s");
+  if (at && !any) throw ToolError(where(s, "environment") + ": change_at_s needs changed_position, changed_stiffness or changed_damping");
+  if (at && !(s.wall.change_at_s < s.duration_s))
+    throw ToolError(fmt::format("{}: change_at_s = {} is not within the run (duration_s = {})", where(s, "environment"),
+                                s.wall.change_at_s, s.duration_s));
   r.finish();
 }
 

@@ -13,7 +13,8 @@
 //                  model = "fixed" (the spring-damper arm alone) | "reactive" (operator_reaction.hpp: contact_stiffness,
 //                  contact_damping, reaction_ms, contact_threshold_N, activation_ms, deactivation_ms,
 //                  force_gain, max_correction_m, modulation_N, modulation_hz, wall_stiffness_estimate)
-//   [environment]  position, stiffness, damping
+//   [environment]  position, stiffness, damping; change_at_s (s: the wall changes then, within the
+//                  run) with changed_position, changed_stiffness, changed_damping (default: unchanged)
 //   [rbmflc]       decomposer parameters (config/compensator_params.hpp format; xi is [compensator]'s)
 //   [compensator]  mode = "none" | "one_port" | "two_port", predictor = "rbmflc" | "adaptive"
 //                  (force predictor: the paper's R-BMFLC from [rbmflc], or the adaptive bank

@@ -44,6 +44,12 @@ std::string format_table(const Scenario& s, const json& j) {
       }
     }
     row("NRMSE compensated force (while on)", "nrmse", get(r["nrmse_compensated_force"]["while_on"]));
+    if (r.contains("environment_change")) {
+      const json& c = r["environment_change"];
+      row("env. change: steady prediction error [N]", "-", get(c["steady_level_N"]));
+      row("env. change: felt after [s]", "-", get(c["felt_after_s"]));
+      row("env. change: recovery [s] (within 2x)", "recovery_s", get(c["recovery_s"]));
+    }
     if (r.contains("force_lag")) {
       row("force lag before switch-on [ms] (applied)", "lag_before_ms", get(r["force_lag"]["before"]["applied_ms"]));
       row("force lag after switch-on [ms] (applied)", "lag_after_ms", get(r["force_lag"]["after"]["applied_ms"]));

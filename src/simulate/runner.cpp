@@ -25,6 +25,7 @@
 #include "io/log_csv.hpp"
 #include "io/progress.hpp"
 #include "config/delay.hpp"
+#include "simulate/change_recovery.hpp"
 #include "simulate/contact_report.hpp"
 #include "simulate/force_lag_recorder.hpp"
 #include "simulate/output_file.hpp"
@@ -67,6 +68,8 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
   cp.t0 = m.after().t0;
   cp.t1 = m.after().t1;
   ContactMetrics contact(cp);
+  std::optional<ChangeRecovery> recovery;  // an environment that changes during the run
+  if (cfg.wall.changes()) recovery.emplace(ChangeRecoveryParams{cfg.wall.change_at_s, cfg.dt});
   NrmseAccumulator nrmse_on(0.0, window_switch_s);
   StreamedFile csv(out.csv), wcsv(out.weights_csv);
   std::optional<LogCsvWriter<BilateralSample>> log;
@@ -87,6 +90,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
     const BilateralSample& x = sim.step();
     m.add(x);
     contact.add(x);
+    if (recovery) recovery->add(x.t, x.f_env, x.f_compensated, x.compensator_on);
     if (x.t >= window_switch_s - 1e-9) nrmse_on.add(x.t, x.f_env, x.f_compensated, x.f_received);
     lag.add(x.f_env, x.f_applied, x.compensator_on ? x.f_compensated : x.f_received);
     if (log && n % out.csv_every == 0) log->add(x);
@@ -132,6 +136,7 @@ json run_bilateral_once(const Scenario& s, const BilateralSimConfig& cfg, const 
                       {"before", lags(0)}, {"after", lags(1)}};
   }
   j["contact"] = contact_json(contact);
+  if (recovery) j["environment_change"] = recovery->to_json();
   j["per_second"] = {{"force_error_index", m.force_error_per_second()},
                      {"activation_index", m.activation_per_second()}};
   j["nrmse_compensated_force"] = {{"whole_run_after_warmup", num(m.nrmse().nrmse())},

@@ -150,6 +150,10 @@ json run_sweep(const std::string& path, const std::vector<std::string>& override
         st["fluctuation_N"].add(g(r["contact"]["force_fluctuation_rms_N"]));
         st["peak_force_N"].add(g(r["contact"]["peak_force_N"]));
         st["nrmse_force_on"].add(g(r["nrmse_compensated_force"]["while_on"]));
+        if (r.contains("environment_change")) {  // not recovered: counted in recovered, not in recovery_s
+          st["recovery_s"].add(g(r["environment_change"]["recovery_s"]));
+          st["recovered"].add(r["environment_change"]["recovered"].get<bool>() ? 1.0 : 0.0);
+        }
         st["saturations"].add(g(r["stabilizer"]["saturation_count"]));
         st["lag_applied_before_ms"].add(g(r["force_lag"]["before"]["applied_ms"]));
         st["lag_applied_after_ms"].add(g(r["force_lag"]["after"]["applied_ms"]));
@@ -202,6 +206,8 @@ std::string format_sweep_table(const json& sw) {
                                                                  "oracle_force_error_pct", "oracle_activation_pct",
                                                                  "nrmse_force_on", "losses_per_episode",
                                                                  "baseline_losses_per_episode", "skew", "baseline_skew"};
+  // An environment that changes during the run: the prediction error's recovery (change_recovery.hpp).
+  if (!uni && !sw["rows"].empty() && sw["rows"][0].contains("recovered")) cols.insert(cols.end(), {"recovery_s", "recovered"});
   o += fmt::format("{:<34}", "point");
   for (auto& c : cols) o += fmt::format(" {:>22}", c);
   o += "\n";
@@ -227,6 +233,9 @@ std::string format_sweep_table(const json& sw) {
                    "never switched on; oracle = the same with the current environment force (reference only); "
                    "losses = contact losses per intended-contact episode; skew = force-velocity correlation in "
                    "contact, Fig. 18: 0 = round, < 0 = delayed/oblique)\n", sw["seeds"].get<int>());
+  if (std::find(cols.begin(), cols.end(), "recovered") != cols.end())
+    o += "(recovery_s = from the first contact after the environment change until the prediction error f_compensated - "
+         "f_env is back within 2x its steady RMS, over the recovered seeds; recovered = fraction of seeds that did)\n";
   return o;
 }
 

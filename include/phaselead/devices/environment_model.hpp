@@ -5,6 +5,8 @@
 //   force(x, v)   the environment's force on the end effector [N, device coordinates] for the
 //                 end-effector state (x, v); const and noexcept (evaluated at every physics
 //                 substep of the 1 kHz tick).
+//   advance(t)    optional: an environment that changes in time is told the follower's clock t
+//                 [s] once per tick, before that tick's physics (noexcept).
 #include <concepts>
 
 namespace phaselead {

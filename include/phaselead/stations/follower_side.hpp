@@ -5,6 +5,7 @@
 // per-tick wiring of the follower exists here only.
 //
 // One tick at time t (tick(t, inbox)):
+//   0. an environment that changes in time (advance(t), e.g. ViscoelasticWall) is advanced to t;
 //   1. the device moves t - dt -> t under the last command and the environment's force
 //      (re-evaluated at every physics substep) -- skipped at the first tick;
 //   2. the device is read;
@@ -43,6 +44,7 @@ class FollowerSide {
   /// states that arrived by t.
   template <class Inbox>
   const Tick& tick(double t, Inbox&& inbox) noexcept {
+    if constexpr (requires(Environment& e) { e.advance(t); }) environment_.advance(t);
     const Environment& env = environment_;
     const auto wall = [&env](const V& x, const V& v) noexcept { return env.force(x, v); };
     return loop_.tick(t, wall, Scalar(0), inbox);
