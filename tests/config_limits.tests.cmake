@@ -26,6 +26,8 @@ pl_cfg_bad(sim_wall_change_nan_stiffness phaselead-sim "\\[environment\\]: chang
 pl_cfg_bad(sim_wall_change_far phaselead-sim "\\[environment\\]: changed_position = 3 is out of range" ${W} --set environment.changed_position=3 ${Q})
 pl_cfg_bad(sim_wall_change_after_run phaselead-sim "change_at_s = 30 is not within the run \\(duration_s = 24\\)" ${W} --set environment.change_at_s=30 ${Q})
 pl_cfg_bad(sim_wall_changed_without_time phaselead-sim "changed_position/stiffness/damping need change_at_s" ${S} --set environment.changed_stiffness=800 ${Q})
+pl_cfg_bad(sim_periodic_both_bounds phaselead-sim "switch_hz sets switch_hz_min and switch_hz_max"
+           ${PROJECT_SOURCE_DIR}/scenarios/task_periodic_one_port.toml --set operator.switch_hz_min=0.5 ${Q})
 pl_cfg_bad(sim_inf_kp phaselead-sim "\\[follower\\]: kp = inf is out of range" ${S} --set follower.kp=inf ${Q})
 pl_cfg_bad(sim_nan_alpha_max phaselead-sim "\\[stabilizer\\]: alpha_max = nan" ${S} --set stabilizer.alpha_max=nan ${Q})
 pl_cfg_bad(sim_nan_tri_freq phaselead-sim "\\[delay.both\\]: tri_freq_hz = nan" ${S} --set delay.both.tri_freq_hz=nan ${Q})

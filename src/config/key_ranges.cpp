@@ -45,6 +45,7 @@ constexpr std::array kRanges{
     KeyRange{"operator", "target_max",    0.0,     2.0,      true,  false, "m"},
     KeyRange{"operator", "switch_hz_min", 0.0,     100.0,    true,  false, "Hz"},
     KeyRange{"operator", "switch_hz_max", 0.0,     100.0,    true,  false, "Hz"},
+    KeyRange{"operator", "switch_hz",     0.0,     100.0,    true,  false, "Hz (periodic task: switch_hz_min = switch_hz_max)"},
     KeyRange{"operator", "move_fraction", 0.0,     1.0,      true,  false, ""},
     // [operator] model = "reactive" (devices/operator_reaction.hpp; validate() adds the cross-checks)
     KeyRange{"operator", "contact_stiffness", 0.0, 1e7,      false, false, "N/m (>= stiffness)"},

@@ -102,6 +102,12 @@ void read_operator(const toml::table& root, Scenario& s) {
   r.number("target_max", o.intention.target_max);
   r.number("switch_hz_min", o.intention.switch_hz_min);
   r.number("switch_hz_max", o.intention.switch_hz_max);
+  // A periodic task: the target switches at one fixed frequency (both bounds at once).
+  if (double hz = 0; r.number("switch_hz", hz)) {
+    if (r.has("switch_hz_min") || r.has("switch_hz_max"))
+      throw ToolError(where(s, "operator") + ": switch_hz sets switch_hz_min and switch_hz_max; give either");
+    o.intention.switch_hz_min = o.intention.switch_hz_max = hz;
+  }
   r.number("move_fraction", o.intention.move_fraction);
   read_operator_reaction(r, o.reaction, s.operator_task);
   r.skip("source");  // documentation only

@@ -9,7 +9,7 @@
 //                  velocity_cutoff_hz, force_sensor, force_noise_std, substeps)
 //   [operator]     mass, damping, stiffness, eop, home (m, the intention's rest point; 0),
 //                  start (m, where its first move begins; home), target_min, target_max (beyond
-//                  home), switch_hz_min, switch_hz_max, move_fraction; task = "point_to_point" | "tap" | "press_and_hold";
+//                  home), switch_hz_min, switch_hz_max (or switch_hz: both, a periodic task), move_fraction; task = "point_to_point" | "tap" | "press_and_hold";
 //                  model = "fixed" (the spring-damper arm alone) | "reactive" (operator_reaction.hpp: contact_stiffness,
 //                  contact_damping, reaction_ms, contact_threshold_N, activation_ms, deactivation_ms,
 //                  force_gain, max_correction_m, modulation_N, modulation_hz, wall_stiffness_estimate)
