@@ -84,21 +84,25 @@ BilateralSimConfig bank_config(AdaptiveParams a) {
 }  // namespace
 
 // The contexts carry exactly what the model predictor's own compensator sees: a bank of the
-// model member alone (weight 1) reflects bit for bit the force the model predictor does.
+// model member alone (weight 1) reflects bit for bit the force the model predictor does, at any
+// phase lead of the bank's output (it does not apply to the model).
 TEST(ModelMember, InTheLeadersBankItIsTheModelPredictor) {
-  AdaptiveParams alone;
-  BilateralSim<double, 1> a(loop_config(CompensatorPredictor::model));
-  BilateralSim<double, 1> b(bank_config(alone));
-  int differ = 0, modelled = 0;
-  while (!a.done()) {
-    const auto& sa = a.step();
-    const auto& sb = b.step();
-    if (sa.f_compensated != sb.f_compensated || sa.f_applied != sb.f_applied) ++differ;
-    if (sa.f_compensated != sa.f_received) ++modelled;
+  for (const double xi : {1.0, 1.2}) {
+    AdaptiveParams alone;
+    alone.xi = xi;
+    BilateralSim<double, 1> a(loop_config(CompensatorPredictor::model));
+    BilateralSim<double, 1> b(bank_config(alone));
+    int differ = 0, modelled = 0;
+    while (!a.done()) {
+      const auto& sa = a.step();
+      const auto& sb = b.step();
+      if (sa.f_compensated != sb.f_compensated || sa.f_applied != sb.f_applied) ++differ;
+      if (sa.f_compensated != sa.f_received) ++modelled;
+    }
+    EXPECT_EQ(differ, 0) << "xi " << xi;
+    EXPECT_GT(modelled, 3000) << "the model predicted, not only held";
+    EXPECT_TRUE(b.leader_station().adaptive()->bank().members<ModelMember>()[0].model().environment().has_model());
   }
-  EXPECT_EQ(differ, 0);
-  EXPECT_GT(modelled, 3000) << "the model predicted, not only held";
-  EXPECT_TRUE(b.leader_station().adaptive()->bank().members<ModelMember>()[0].model().environment().has_model());
 }
 
 // In the shipped bank it carries the contact: the mixture's force error against the current

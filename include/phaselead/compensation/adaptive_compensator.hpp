@@ -16,7 +16,9 @@
 // kernel/extrapolation time t_s + ξ (t − t_s) (core/lead_time.hpp), t_s the newest sample's
 // source time; members are always *scored* at ξ = 1 (their realised error for the true target),
 // so ξ ≠ 1 over- or under-compensates the mixture as the paper's ξ does for the R-BMFLC, without
-// changing which member is trusted. Default 1 (predict the delay exactly).
+// changing which member is trusted. A member that models the remote side (the model member)
+// predicts for the actual time whatever ξ (MemberQuery::now), like predictor = "model". Default 1
+// (predict the delay exactly).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -121,7 +123,7 @@ class AdaptiveCompensator {
     bank_.receive(y_, t_source, remote);
     predict(MemberQuery{t_arrival, commands}, pred_);
     mixer_.push(pred_, t_arrival);
-    if (p_.xi != 1.0) predict(MemberQuery{output_time(t_arrival), commands}, pred_);
+    if (p_.xi != 1.0) predict(MemberQuery{output_time(t_arrival), commands, t_arrival}, pred_);
     mixer_.mix(pred_, cached_);
     p_.limits.apply_to(cached_);  // Σ w = 1 up to rounding: keep the mixture inside the limits exactly
     cached_t_ = t_arrival;
@@ -140,7 +142,7 @@ class AdaptiveCompensator {
       out = cached_.template cast<Out>();
       return;
     }
-    predict(MemberQuery{p_.xi != 1.0 ? output_time(t) : t, commands}, scratch_);
+    predict(MemberQuery{p_.xi != 1.0 ? output_time(t) : t, commands, t}, scratch_);
     mixer_.mix(scratch_, out);
     p_.limits.apply_to(out);
   }

@@ -11,6 +11,7 @@
 // may be null (the bank's callers pass what they have: the leader station both, offline tools
 // neither).
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -54,10 +55,15 @@ struct MemberSample {
 };
 
 /// A prediction request for receiver time t (horizon τ = t − t_s of the member's newest sample),
-/// with the receiver's own recent commands (or null).
+/// with the receiver's own recent commands (or null). With a phase lead ξ ≠ 1 (adaptive_compensator.hpp)
+/// t is the lead time t_s + ξ (t_now − t_s) and `now` the receiver's actual time t_now: a member that
+/// predicts the remote side's state from a model (members/model_member.hpp) has no lag for ξ to
+/// over- or under-compensate and predicts for `now` (NaN: t is the actual time).
 struct MemberQuery {
   double t;
   const CommandHistory* commands = nullptr;
+  double now = std::numeric_limits<double>::quiet_NaN();
+  [[nodiscard]] double actual_time() const noexcept { return std::isnan(now) ? t : now; }
 };
 
 /// One bank row: the member's prediction on every DOF.

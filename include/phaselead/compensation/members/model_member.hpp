@@ -9,6 +9,8 @@
 // commands, offline tools, the two-port source -- it predicts the newest sample itself (hold),
 // as the predictor does with no contact model yet. It is scored by its realised error like every
 // member, so free space, a wall it has not identified and a wrong model are the mixer's to handle.
+// It predicts for the receiver's actual time (MemberQuery::actual_time()): a phase lead ξ of the
+// bank's output does not apply to it, as it does not to predictor = "model".
 // Its parameters are the session's follower (its station's gains, its device: the scenario
 // reader builds them), so AdaptiveParams::defaults does not ship one; a bilateral one-port
 // session adds it (src/simulate/system.cpp). The identifier needs a fixed DOF count: with
@@ -112,7 +114,7 @@ class ModelMember {
   void predict(const MemberQuery& q, MemberRow<Scalar, Dof> out) const noexcept {
     if constexpr (kModelled) {
       if (modelled_ && q.commands != nullptr && q.commands->dof == Dof) {
-        model_.predict(q.t, CommandHistoryView<Scalar, Dof>(*q.commands), tmp_);
+        model_.predict(q.actual_time(), CommandHistoryView<Scalar, Dof>(*q.commands), tmp_);
         out = tmp_.transpose();
         return;
       }
