@@ -5,7 +5,7 @@ write such a function in one of the modules listed in MODULES (or a new one, add
 place in RESULTS.md is its place in that order."""
 
 SECTIONS = []
-MODULES = ["offline", "unilateral", "bilateral", "predictors", "studies"]
+MODULES = ["offline", "unilateral", "bilateral", "predictors", "tasks", "studies"]
 
 
 class Section:

@@ -16,6 +16,8 @@ SHIPPED = [
     ("`task_tap_reactive`", "task_tap_reactive", []),
     ("`task_press_and_hold_reactive`", "task_press_and_hold_reactive", []),
     ("`task_press_and_hold_reactive`, ξ = 0.6", "task_press_and_hold_reactive", ["xi=0.6"]),
+    ("`task_periodic_one_port` (0.5 Hz)", "task_periodic_one_port", []),
+    ("`task_wall_moves_one_port`", "task_wall_moves_one_port", []),
 ]
 
 
