@@ -45,6 +45,7 @@ constexpr std::array kRanges{
     KeyRange{"operator", "target_max",    0.0,     2.0,      true,  false, "m"},
     KeyRange{"operator", "switch_hz_min", 0.0,     100.0,    true,  false, "Hz"},
     KeyRange{"operator", "switch_hz_max", 0.0,     100.0,    true,  false, "Hz"},
+    KeyRange{"operator", "switch_hz",     0.0,     100.0,    true,  false, "Hz (periodic task: switch_hz_min = switch_hz_max)"},
     KeyRange{"operator", "move_fraction", 0.0,     1.0,      true,  false, ""},
     // [operator] model = "reactive" (devices/operator_reaction.hpp; validate() adds the cross-checks)
     KeyRange{"operator", "contact_stiffness", 0.0, 1e7,      false, false, "N/m (>= stiffness)"},
@@ -63,6 +64,10 @@ constexpr std::array kRanges{
     KeyRange{"environment", "position",   -2.0,    2.0,      false, false, "m"},
     KeyRange{"environment", "stiffness",  0.0,     1e7,      false, false, "N/m"},
     KeyRange{"environment", "damping",    0.0,     1e6,      false, false, "N s/m"},
+    KeyRange{"environment", "change_at_s", 0.0,    kDay,     false, false, "s (the wall changes then; default never)"},
+    KeyRange{"environment", "changed_position", -2.0, 2.0,   false, false, "m (from change_at_s; default position)"},
+    KeyRange{"environment", "changed_stiffness", 0.0, 1e7,   false, false, "N/m (from change_at_s; default stiffness)"},
+    KeyRange{"environment", "changed_damping", 0.0, 1e6,     false, false, "N s/m (from change_at_s; default damping)"},
     KeyRange{"compensator", "xi",         0.0,     10.0,     false, false, ""},
     KeyRange{"compensator", "switch_on_s", 0.0,    1e9,      false, false, "s (1e9: never)"},
     KeyRange{"compensator", "configured_delay_ms", 0.0, kMaxMs, false, false, "ms"},

@@ -6,9 +6,13 @@
 // The contexts carry more than (y, t_s) for members that model the remote side instead of
 // extrapolating the signal: a member predicting the follower's force from a model of the
 // follower's loop and contact needs the follower's reported state with each sample and the
-// leader's own recent commands when it predicts. Members that only extrapolate ignore them; the
-// pointers may be null (the bank's callers pass what they have).
+// leader's own recent commands when it predicts (members/model_member.hpp; a leader keeps them in
+// a CommandWindow, command_window.hpp). Members that only extrapolate ignore them; the pointers
+// may be null (the bank's callers pass what they have: the leader station both, offline tools
+// neither).
 #include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
@@ -28,15 +32,17 @@ struct BankSettings {
 struct RemoteState {
   std::span<const double> position;  ///< per DOF, at the sample's source time t_s
   std::span<const double> velocity;  ///< per DOF (empty: not reported)
-  /// [s] source (leader) time of the command the remote side was tracking at t_s (NaN: unknown).
-  double command_time = std::numeric_limits<double>::quiet_NaN();
+  /// [µs] source (leader) time of the command the remote side was tracking at t_s, on the same
+  /// clock as CommandHistory::utimes (kUnknownCommand: none, e.g. it was holding).
+  std::int64_t command_utime = kUnknownCommand;
+  static constexpr std::int64_t kUnknownCommand = -1;
 };
 
 /// The receiver's own recent commands (e.g. the leader's sent positions), oldest first.
 struct CommandHistory {
-  std::span<const double> times;       ///< [s] ascending
-  std::span<const double> positions;   ///< times.size() × dof, command k at [k * dof, (k + 1) * dof)
-  std::span<const double> velocities;  ///< same layout (empty: not kept)
+  std::span<const std::int64_t> utimes;  ///< [µs] ascending
+  std::span<const double> positions;     ///< utimes.size() × dof, command k at [k * dof, (k + 1) * dof)
+  std::span<const double> velocities;    ///< same layout (empty: not kept)
   int dof = 1;
 };
 
@@ -49,10 +55,15 @@ struct MemberSample {
 };
 
 /// A prediction request for receiver time t (horizon τ = t − t_s of the member's newest sample),
-/// with the receiver's own recent commands (or null).
+/// with the receiver's own recent commands (or null). With a phase lead ξ ≠ 1 (adaptive_compensator.hpp)
+/// t is the lead time t_s + ξ (t_now − t_s) and `now` the receiver's actual time t_now: a member that
+/// predicts the remote side's state from a model (members/model_member.hpp) has no lag for ξ to
+/// over- or under-compensate and predicts for `now` (NaN: t is the actual time).
 struct MemberQuery {
   double t;
   const CommandHistory* commands = nullptr;
+  double now = std::numeric_limits<double>::quiet_NaN();
+  [[nodiscard]] double actual_time() const noexcept { return std::isnan(now) ? t : now; }
 };
 
 /// One bank row: the member's prediction on every DOF.
