@@ -50,8 +50,13 @@ class SideRuntime {
   void prepare(std::int64_t epoch_utime, std::int64_t first_tick) {
     epoch_ = epoch_utime;
     n0_ = first_tick;
-    log_.assign(static_cast<std::size_t>(std::max<std::int64_t>(0, steps_ - n0_)), {});
+    const auto rows = static_cast<std::size_t>(std::max<std::int64_t>(0, steps_ - n0_));
+    if (log_.size() < rows) log_.assign(rows, {});  // usually allocated already (allocate_log)
   }
+  /// Allocates (and touches) the log for a whole session from tick 0, so that prepare(), which
+  /// runs between the handshake and tick 0, has nothing left to do: an hour at 1 kHz is hundreds
+  /// of MB, which would otherwise make tick 0 late by the time it takes to fill and lock them.
+  void allocate_log() { log_.assign(static_cast<std::size_t>(steps_), {}); }
 
   /// Tick n reads only what the comm thread received by the tick's nominal time plus `phase_us`
   /// (the loop's phase after each boundary; negative, the default: everything queued). A tick
