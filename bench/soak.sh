@@ -40,6 +40,7 @@ unshare -n bash -c '
     echo "$m $(rss $LE) $(rss $FP) $(rss $SH)" >> "$D/rss.txt"
   done
   wait $LE; RL=$?; wait $FO; RF=$?; wait $SH; RS=$?
-  echo "exit codes: leader $RL follower $RF netshim $RS"
-  [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" "$RUN_S" "$FOLLOWER_CLOCK_S" || { echo "soak run failed (a process exited non-zero: see $OUT/*.log)"; exit 1; }
-/usr/bin/python3 "$SRC/bench/soak_report.py" "$OUT" "$FOLLOWER_CLOCK_S"
+  echo "exit codes: leader $RL follower $RF netshim $RS"; echo "$RL $RF $RS" > "$D/exit_codes"
+  [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" "$RUN_S" "$FOLLOWER_CLOCK_S"; RC=$?
+/usr/bin/python3 "$SRC/bench/soak_report.py" "$OUT" "$FOLLOWER_CLOCK_S" || exit 1
+[ $RC = 0 ] || { echo "soak run failed (a process exited non-zero: see $OUT/*.log)"; exit 1; }

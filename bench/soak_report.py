@@ -79,7 +79,7 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    summary = summarise(rows, stats)
+    summary = summarise(rows, stats, d)
     with open(f"{d}/soak_summary.json", "w") as f:
         json.dump({"minutes": rows, "summary": summary, "goals": GOALS}, f, indent=1)
     print_table(rows, summary)
@@ -87,7 +87,7 @@ def main():
     return 0
 
 
-def summarise(rows, stats):
+def summarise(rows, stats, d):
     k = min(5, len(rows) // 2)
     first, last = rows[:k], rows[-k:]
     s = {"minutes": len(rows), "window_minutes": k}
@@ -99,6 +99,9 @@ def summarise(rows, stats):
         s[f"wake_p999_first_{p}_us"], s[f"wake_p999_last_{p}_us"], s[f"p999_ratio_{p}"] = a, b, b / a
         s[f"deadline_misses_{p}"] = stats[p]["loop"]["deadline_misses"]
     s["safety_aborts"] = sum(bool(stats[p].get("aborted")) for p in ("leader", "follower"))
+    s["exit_codes"] = dict(zip(("leader", "follower", "netshim"), (int(x) for x in open(f"{d}/exit_codes").read().split()))) \
+        if os.path.exists(f"{d}/exit_codes") else None
+    s["outside_window_netshim"] = sum(x["outside_window"] for x in stats["netshim"]["channels"].values())
     loads = [r["load1"] for r in rows if math.isfinite(r["load1"])]
     s["load1_min"], s["load1_max"] = (min(loads), max(loads)) if loads else (None, None)
     s["clock_err_max_us"] = max(r["clock_err_max_us"] for r in rows)
@@ -137,6 +140,7 @@ def print_table(rows, s):
           f"(goal <= {GOALS['p999_ratio']}: {ok(g['p999_ratio'])})")
     print(f"safety aborts {s['safety_aborts']} ({ok(g['no_safety_abort'])}); clock-offset error max {s['clock_err_max_us']:.1f} us "
           f"(goal <= {GOALS['clock_error_us']} us: {ok(g['clock_error'])}); delay-estimate error p99 max {s['delay_err_p99_max_ms']:.2f} ms")
+    print(f"exit codes {s['exit_codes']}; netshim time-window rejections {s['outside_window_netshim']}")
     print(f"deadline misses leader {s['deadline_misses_leader']}, follower {s['deadline_misses_follower']}; real messages lost "
           f"(model drops excluded) leader {s['lost_leader']}, follower {s['lost_follower']}; replay-window rejections leader "
           f"{s['replayed_leader']}, follower {s['replayed_follower']}, netshim {s['replayed_netshim']}")

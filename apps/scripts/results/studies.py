@@ -159,6 +159,14 @@ def soak(ctx):
         ["clock-offset error (follower, 1 h ahead), max", f"≤ {g['clock_error_us']} µs", f"{s['clock_err_max_us']:.1f} µs",
          met("clock_error")]]
     body += "\n\n" + table(["goal", "bound", "measured", ""], goals)
+    ec = s.get("exit_codes") or {}
+    body += (f"\n\nExit codes of the run: leader {ec.get('leader', '?')}, follower {ec.get('follower', '?')}, netshim "
+             f"{ec.get('netshim', '?')} (0 = finished; README, \"Exit codes\"); the netshim dropped "
+             f"{s.get('outside_window_netshim', '?')} messages as outside its time window.")
+    why = [f"`{line.strip().replace(ROOT + os.sep, "")}`" for who in ("leader", "follower", "netshim") if os.path.exists(os.path.join(ROOT, out, f"{who}.log"))
+           for line in open(os.path.join(ROOT, out, f"{who}.log")) if "FAILED" in line or "SECURITY ALARM:" in line]
+    if why:
+        body += " What the processes said at the end: " + "; ".join(why) + "."
     body += (f"\n\n{s['minutes']} minutes; every {every}th minute shown, all of them in `{out}/soak_minutes.csv` and "
              f"`{out}/soak.png`. Deadline misses: leader {s['deadline_misses_leader']}, follower {s['deadline_misses_follower']}. "
              f"Real messages lost (the delay model's drops excluded): leader {s['lost_leader']}, follower {s['lost_follower']}. "
