@@ -163,7 +163,8 @@ def soak(ctx):
     body += (f"\n\nExit codes of the run: leader {ec.get('leader', '?')}, follower {ec.get('follower', '?')}, netshim "
              f"{ec.get('netshim', '?')} (0 = finished; README, \"Exit codes\"); the netshim dropped "
              f"{s.get('outside_window_netshim', '?')} messages as outside its time window.")
-    why = [f"`{line.strip().replace(ROOT + os.sep, "")}`" for who in ("leader", "follower", "netshim") if os.path.exists(os.path.join(ROOT, out, f"{who}.log"))
+    rel = lambda line: line.strip().replace(ROOT + os.sep, "")  # paths relative to the repository
+    why = [f"`{rel(line)}`" for who in ("leader", "follower", "netshim") if os.path.exists(os.path.join(ROOT, out, f"{who}.log"))
            for line in open(os.path.join(ROOT, out, f"{who}.log")) if "FAILED" in line or "SECURITY ALARM:" in line]
     if why:
         body += " What the processes said at the end: " + "; ".join(why) + "."
