@@ -19,6 +19,12 @@ target_link_libraries(phaselead_test_support INTERFACE phaselead::phaselead phas
 #   test_tools_golden  the README's regenerate command runs it alone
 # -DPHASELEAD_TEST_PER_FILE=ON builds one executable per file (to rebuild one test alone).
 option(PHASELEAD_TEST_PER_FILE "One test executable per tests/test_*.cpp instead of one per area" OFF)
+# The area executables compile as unity builds (CMake's UNITY_BUILD: batches of
+# PHASELEAD_TEST_UNITY_BATCH files in one translation unit), so gtest, Eigen and the library's
+# templates are parsed and instantiated once per batch instead of once per file. File-local
+# helpers (anonymous namespaces) must therefore have names unique across tests/test_*.cpp.
+option(PHASELEAD_TEST_UNITY "Compile the area test executables as unity builds" ON)
+set(PHASELEAD_TEST_UNITY_BATCH 8 CACHE STRING "Test files per unity translation unit")
 set(PHASELEAD_STANDALONE_TESTS test_tools_golden)
 
 function(phaselead_add_test_executable name)
@@ -55,6 +61,9 @@ endforeach()
 list(REMOVE_DUPLICATES PHASELEAD_TEST_GROUPS)
 foreach(group IN LISTS PHASELEAD_TEST_GROUPS)
   phaselead_add_test_executable(${group} ${PHASELEAD_TEST_GROUP_${group}})
+  if(PHASELEAD_TEST_UNITY)
+    set_target_properties(${group} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${PHASELEAD_TEST_UNITY_BATCH})
+  endif()
   gtest_discover_tests(${group} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
 

@@ -128,7 +128,7 @@ TEST(AdaptiveTwoPort, LimitsClampTheMixture) {
 
 namespace {
 
-double force(int j, double t) { return 5.0 + (2.0 + j) * std::sin(2 * M_PI * (0.6 + 0.35 * j) * t + j); }
+double dof_force(int j, double t) { return 5.0 + (2.0 + j) * std::sin(2 * M_PI * (0.6 + 0.35 * j) * t + j); }
 
 template <class Scalar, int Dof>
 struct Loop {
@@ -164,7 +164,7 @@ struct Loop {
     DeviceReading<Scalar, Dof> lr;
     for (int n = 0; n < static_cast<int>(seconds * 1000); ++n) {
       const double t = n * 1e-3;
-      for (int j = 0; j < Dof; ++j) r.force[j] = Scalar(-force(j, t));  // push-back = force(j, t)
+      for (int j = 0; j < Dof; ++j) r.force[j] = Scalar(-dof_force(j, t));  // push-back = dof_force(j, t)
       const auto slot = static_cast<std::size_t>(n % 60);
       const typename LeaderStation<Scalar, Dof>::Tick* k = nullptr;
       {
@@ -180,8 +180,8 @@ struct Loop {
       for (int j = 0; j < Dof; ++j) max_abs = std::max(max_abs, std::abs(static_cast<double>(k->compensated[j])));
       if (t < 3.0 || k->stale) continue;
       for (int j = 0; j < Dof; ++j) {
-        err_comp[j] += std::pow(static_cast<double>(k->compensated[j]) - force(j, t), 2);
-        err_delayed[j] += std::pow(static_cast<double>(k->received[j]) - force(j, t), 2);
+        err_comp[j] += std::pow(static_cast<double>(k->compensated[j]) - dof_force(j, t), 2);
+        err_delayed[j] += std::pow(static_cast<double>(k->received[j]) - dof_force(j, t), 2);
       }
     }
     stale_ticks = ls.counters().stale_ticks;

@@ -15,6 +15,7 @@
 
 #include "transport/lcm_conversion.hpp"
 #include "transport/message_validation.hpp"
+#include "lcm_encode.hpp"
 
 using namespace phaselead;
 using namespace phaselead::tools;
@@ -142,12 +143,7 @@ void expect_same_fields(const Msg& a, const Msg& b) {
   });
 }
 
-template <class L>
-std::vector<std::uint8_t> encode(const L& m) {
-  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(b.data(), 0, static_cast<int>(b.size()));
-  return b;
-}
+using phaselead::testing::encode;
 
 constexpr std::int64_t kHash = 0x5eed;
 

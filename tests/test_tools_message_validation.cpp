@@ -12,19 +12,20 @@
 #include "alloc_counter.hpp"
 #include "transport/lcm_comm.hpp"
 #include "transport/message_validation.hpp"
+#include "lcm_encode.hpp"
 
 using namespace phaselead;
 using namespace phaselead::tools;
 
 namespace {
 
-constexpr std::int64_t kHash = 0x1234abcd;
+constexpr std::int64_t kValidationHash = 0x1234abcd;
 
 phaselead_lcm::lcmt_leader_state good_state(std::int64_t seq, std::int64_t utime, std::int64_t inst = 7) {
   phaselead_lcm::lcmt_leader_state m;
   m.utime = utime;
   m.seq = seq;
-  m.config_hash = kHash;
+  m.config_hash = kValidationHash;
   m.tick = seq;
   m.instance_id = inst;
   m.num_dof = 1;
@@ -33,16 +34,11 @@ phaselead_lcm::lcmt_leader_state good_state(std::int64_t seq, std::int64_t utime
   return m;
 }
 
-template <class L>
-std::vector<std::uint8_t> encode(const L& m) {
-  std::vector<std::uint8_t> buf(m.getEncodedSize());
-  m.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  return buf;
-}
+using phaselead::testing::encode;
 
 ValidationParams params() {
   ValidationParams p;
-  p.config_hash = kHash;
+  p.config_hash = kValidationHash;
   p.num_dof = 1;
   p.num_weights = 5;
   return p;
@@ -127,7 +123,7 @@ TEST(MessageValidation, Weights) {
   phaselead_lcm::lcmt_follower_weights m;
   m.utime = 1;
   m.seq = 0;
-  m.config_hash = kHash;
+  m.config_hash = kValidationHash;
   m.tick = 0;
   m.instance_id = 1;
   m.num_dof = 1;
@@ -191,7 +187,7 @@ TEST(MessageValidation, TrackedLeaderTimeShiftsWithTheEpochAndIsNeverAfterTheSam
     phaselead_lcm::lcmt_follower_force f{};
     f.utime = 500'000;
     f.seq = seq_no;
-    f.config_hash = kHash;
+    f.config_hash = kValidationHash;
     f.instance_id = 3;
     f.num_dof = 1;
     f.force = {1.0};
@@ -257,7 +253,7 @@ TEST(MessageValidation, CountsPatchedAtTheirOffsetsAreBoundedBeforeDecoding) {
     EXPECT_EQ(allocations.count(), 0) << "decoded a message claiming num_dof " << bad;
   }
   phaselead_lcm::lcmt_follower_weights w{};
-  w.config_hash = kHash;
+  w.config_hash = kValidationHash;
   w.num_dof = 1;
   w.num_weights = 5;
   w.weights = {{1, 2, 3, 4, 5}};
@@ -316,7 +312,7 @@ TEST(LcmComm, RejectsBadMessagesEndToEnd) {
 TEST(LcmComm, RtSideDoesNotAllocate) {
   static SpscQueue<WireFollowerForce, 64> out;
   LcmComm comm({"memq://", "TEST_"});
-  comm.add_outbound<phaselead_lcm::lcmt_follower_force>(comm.channel("FOLLOWER_FORCE"), kHash, out);
+  comm.add_outbound<phaselead_lcm::lcmt_follower_force>(comm.channel("FOLLOWER_FORCE"), kValidationHash, out);
   comm.start();
   WireFollowerForce m;
   m.msg.num_dof = 1;

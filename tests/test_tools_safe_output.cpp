@@ -22,7 +22,7 @@ using namespace phaselead::tools;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tmp_dir() {
+fs::path output_dir() {
   const fs::path d = fs::temp_directory_path() / ("phaselead_out_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
@@ -54,7 +54,7 @@ struct FileSizeLimit {
 }  // namespace
 
 TEST(SafeOutput, CompleteFileOrNothingUnderTheFinalName) {
-  const fs::path p = tmp_dir() / "result.json";
+  const fs::path p = output_dir() / "result.json";
   write_text_atomically(p.string(), "first complete result\n");
   EXPECT_EQ(slurp(p), "first complete result\n");
   // A writer that fails half-way: the earlier result stays, no temporary is left behind.
@@ -64,11 +64,11 @@ TEST(SafeOutput, CompleteFileOrNothingUnderTheFinalName) {
                }),
                ToolError);
   EXPECT_EQ(slurp(p), "first complete result\n");
-  EXPECT_FALSE(leftover_temporaries(tmp_dir()));
+  EXPECT_FALSE(leftover_temporaries(output_dir()));
 }
 
 TEST(SafeOutput, FullDiskIsAnErrorAndKeepsThePreviousFile) {
-  const fs::path p = tmp_dir() / "big.csv";
+  const fs::path p = output_dir() / "big.csv";
   write_text_atomically(p.string(), "t,y\n0,1\n");
   const std::string big(1 << 20, 'x');
   {
@@ -81,7 +81,7 @@ TEST(SafeOutput, FullDiskIsAnErrorAndKeepsThePreviousFile) {
     EXPECT_NE(err.find("write failed"), std::string::npos) << err;
   }
   EXPECT_EQ(slurp(p), "t,y\n0,1\n");
-  EXPECT_FALSE(leftover_temporaries(tmp_dir()));
+  EXPECT_FALSE(leftover_temporaries(output_dir()));
 }
 
 TEST(SafeOutput, UnwritableDirectoryIsAnError) {

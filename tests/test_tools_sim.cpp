@@ -18,7 +18,7 @@ using namespace phaselead::tools;
 using namespace phaselead::tools::simulate;
 
 namespace {
-std::string scen(const char* name) { return std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + name; }
+std::string scenario_file(const char* name) { return std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + name; }
 
 nlohmann::json strip_timing(nlohmann::json j) {
   j["results"].erase("timing");
@@ -30,9 +30,9 @@ TEST(ToolsSim, EveryScenarioFileLoads) {
   for (const char* f : {"bilateral_60ms_one_port.toml", "bilateral_60ms_two_port.toml", "force_velocity_80ms.toml",
                         "fig19_triangular_one_port.toml", "fig19_triangular_two_port.toml",
                         "unilateral_position.toml", "unilateral_xi_sweep.toml"}) {
-    EXPECT_NO_THROW(load_scenario(scen(f))) << f;
+    EXPECT_NO_THROW(load_scenario(scenario_file(f))) << f;
   }
-  const Scenario s = load_scenario(scen("fig19_triangular_one_port.toml"));
+  const Scenario s = load_scenario(scenario_file("fig19_triangular_one_port.toml"));
   const BilateralSimConfig c = bilateral_system(s);
   EXPECT_EQ(c.follower_to_leader.profile, DelayProfile::triangular);
   EXPECT_DOUBLE_EQ(c.follower_to_leader.tri_max_ms, 100.0);
@@ -42,7 +42,7 @@ TEST(ToolsSim, EveryScenarioFileLoads) {
 }
 
 TEST(ToolsSim, OverridesAliasesAndErrors) {
-  const Scenario s = load_scenario(scen("bilateral_60ms_one_port.toml"),
+  const Scenario s = load_scenario(scenario_file("bilateral_60ms_one_port.toml"),
                                    {"xi=1.5", "delay_ms=80", "seed=7", "devices.leader.mass=1.5"});
   const BilateralSimConfig c = bilateral_system(s);
   EXPECT_DOUBLE_EQ(c.leader_station.compensator.xi, 1.5);
@@ -51,9 +51,9 @@ TEST(ToolsSim, OverridesAliasesAndErrors) {
   EXPECT_EQ(s.seed, 7u);
   EXPECT_EQ(c.op.intention.seed, 7u);
   EXPECT_DOUBLE_EQ(c.leader.mass, 1.5);
-  EXPECT_THROW(load_scenario(scen("bilateral_60ms_one_port.toml"), {"stabilizer.typo=1"}), ToolError);
-  EXPECT_THROW(load_scenario(scen("bilateral_60ms_one_port.toml"), {"compensator.mode=three_port"}), ToolError);
-  EXPECT_THROW(load_scenario(scen("bilateral_60ms_one_port.toml"), {"noequals"}), ToolError);
+  EXPECT_THROW(load_scenario(scenario_file("bilateral_60ms_one_port.toml"), {"stabilizer.typo=1"}), ToolError);
+  EXPECT_THROW(load_scenario(scenario_file("bilateral_60ms_one_port.toml"), {"compensator.mode=three_port"}), ToolError);
+  EXPECT_THROW(load_scenario(scenario_file("bilateral_60ms_one_port.toml"), {"noequals"}), ToolError);
   const auto ax = parse_sweep("xi=0:2:0.5");
   EXPECT_EQ(ax.values, (std::vector<std::string>{"0", "0.5", "1", "1.5", "2"}));
   EXPECT_EQ(parse_sweep("delay_ms=10,50").values.size(), 2u);
@@ -64,38 +64,38 @@ TEST(ToolsSim, OverridesAliasesAndErrors) {
 // two-port ones the paper's R-BMFLC; the adaptive bank's phase lead is the scenario's xi, its
 // sample period the scenario's dt; checked names.
 TEST(ToolsSim, CompensatorPredictorKey) {
-  const BilateralSimConfig r = bilateral_system(load_scenario(scen("fig19_triangular_one_port.toml")));
+  const BilateralSimConfig r = bilateral_system(load_scenario(scenario_file("fig19_triangular_one_port.toml")));
   EXPECT_EQ(r.leader_station.predictor, CompensatorPredictor::model);
-  EXPECT_EQ(bilateral_system(load_scenario(scen("fig19_triangular_two_port.toml"))).leader_station.predictor,
+  EXPECT_EQ(bilateral_system(load_scenario(scenario_file("fig19_triangular_two_port.toml"))).leader_station.predictor,
             CompensatorPredictor::rbmflc);
-  EXPECT_EQ(bilateral_system(load_scenario(scen("fig19_triangular_one_port.toml"), {"compensator.predictor=rbmflc"}))
+  EXPECT_EQ(bilateral_system(load_scenario(scenario_file("fig19_triangular_one_port.toml"), {"compensator.predictor=rbmflc"}))
                 .leader_station.predictor,
             CompensatorPredictor::rbmflc);
   const BilateralSimConfig a = bilateral_system(load_scenario(
-      scen("fig19_triangular_one_port.toml"), {"compensator.predictor=adaptive", "scenario.dt=0.002", "xi=1.3"}));
+      scenario_file("fig19_triangular_one_port.toml"), {"compensator.predictor=adaptive", "scenario.dt=0.002", "xi=1.3"}));
   EXPECT_EQ(a.leader_station.predictor, CompensatorPredictor::adaptive);
   EXPECT_DOUBLE_EQ(a.leader_station.adaptive.xi, 1.3);
   EXPECT_DOUBLE_EQ(a.leader_station.adaptive.bank.update_dt, 0.002);
   EXPECT_DOUBLE_EQ(a.leader_station.adaptive.mixer.sample_dt, 0.002);
-  EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_one_port.toml"), {"compensator.predictor=kalman"}),
+  EXPECT_THROW_MESSAGE(load_scenario(scenario_file("fig19_triangular_one_port.toml"), {"compensator.predictor=kalman"}),
                        ToolError, "rbmflc");
   // Two-port: the follower runs the leader's bank, scored at the follower -> leader mean delay
   // (triangular 60-100 ms: 80 ms) unless scoring_delay_ms says otherwise.
   const BilateralSimConfig t =
-      bilateral_system(load_scenario(scen("fig19_triangular_two_port.toml"), {"compensator.predictor=adaptive"}));
+      bilateral_system(load_scenario(scenario_file("fig19_triangular_two_port.toml"), {"compensator.predictor=adaptive"}));
   EXPECT_EQ(t.follower_station.predictor, CompensatorPredictor::adaptive);
   EXPECT_DOUBLE_EQ(t.follower_station.scoring_delay_s, 0.08);
   EXPECT_EQ(t.follower_station.adaptive.bank.size(), t.leader_station.adaptive.bank.size());
   const BilateralSimConfig t2 = bilateral_system(load_scenario(
-      scen("fig19_triangular_two_port.toml"),
+      scenario_file("fig19_triangular_two_port.toml"),
       {"compensator.predictor=adaptive", "compensator.scoring_delay_ms=100", "compensator.output_min=0"}));
   EXPECT_DOUBLE_EQ(t2.follower_station.scoring_delay_s, 0.1);
   EXPECT_DOUBLE_EQ(t2.follower_station.adaptive.limits.min, 0.0) << "the follower scores within the leader's limits";
   EXPECT_DOUBLE_EQ(t2.leader_station.output_min, 0.0);
-  EXPECT_THROW_MESSAGE(load_scenario(scen("fig19_triangular_two_port.toml"),
+  EXPECT_THROW_MESSAGE(load_scenario(scenario_file("fig19_triangular_two_port.toml"),
                                      {"compensator.predictor=adaptive", "compensator.scoring_delay_ms=3000"}),
                        ToolError, "scoring_delay_ms");
-  EXPECT_THROW_MESSAGE(unilateral_system(load_scenario(scen("unilateral_position.toml"), {"compensator.predictor=adaptive"})),
+  EXPECT_THROW_MESSAGE(unilateral_system(load_scenario(scenario_file("unilateral_position.toml"), {"compensator.predictor=adaptive"})),
                        ToolError, "R-BMFLC only");
   bool listed = false;
   for (const auto& c : choice_keys()) listed = listed || (c.table == "compensator" && c.key == "predictor");
@@ -105,7 +105,7 @@ TEST(ToolsSim, CompensatorPredictorKey) {
 // The file says dt and the output limits once; the one assembly (simulate/system.hpp) puts
 // them in every part, and derives the stations' nominal delays from the delay profiles.
 TEST(ToolsSim, TheSystemIsBuiltFromWhatTheFileSaysOnce) {
-  const Scenario s = load_scenario(scen("fig19_triangular_two_port.toml"),
+  const Scenario s = load_scenario(scenario_file("fig19_triangular_two_port.toml"),
                                    {"scenario.dt=0.002", "compensator.output_max=40", "compensator.predictor=adaptive"});
   EXPECT_EQ(s.dt, 0.002);
   EXPECT_EQ(s.compensator.output.max, 40.0);
@@ -129,14 +129,14 @@ TEST(ToolsSim, TheSystemIsBuiltFromWhatTheFileSaysOnce) {
   EXPECT_NE(c.leader_to_follower.seed, c.follower_to_leader.seed);
   EXPECT_EQ(bilateral_system(s).follower_to_leader.seed, c.follower_to_leader.seed);
   // [leader] expected_delay_ms, when given, replaces the nominal delay.
-  EXPECT_DOUBLE_EQ(bilateral_system(load_scenario(scen("fig19_triangular_two_port.toml"), {"leader.expected_delay_ms=70"}))
+  EXPECT_DOUBLE_EQ(bilateral_system(load_scenario(scenario_file("fig19_triangular_two_port.toml"), {"leader.expected_delay_ms=70"}))
                        .leader_station.expected_delay_s,
                    0.07);
 }
 
 TEST(ToolsSim, DeterministicSummaryAndSensibleContent) {
   const std::vector<std::string> ov{"scenario.duration_s=4", "compensator.switch_on_s=2", "scenario.warmup_s=0.5"};
-  const Scenario s = load_scenario(scen("fig19_triangular_one_port.toml"), ov);
+  const Scenario s = load_scenario(scenario_file("fig19_triangular_one_port.toml"), ov);
   const auto full = run_scenario(s);
   const auto a = strip_timing(full);
   const auto b = strip_timing(run_scenario(s));
@@ -148,13 +148,13 @@ TEST(ToolsSim, DeterministicSummaryAndSensibleContent) {
   EXPECT_GT(r["before"]["force_error_index"].get<double>(), 0.0);
   const std::string table = format_table(s, full);
   EXPECT_NE(table.find("-79.0"), std::string::npos);  // the paper's number beside ours
-  const Scenario s2 = load_scenario(scen("fig19_triangular_one_port.toml"),
+  const Scenario s2 = load_scenario(scenario_file("fig19_triangular_one_port.toml"),
                                     {"scenario.duration_s=4", "compensator.switch_on_s=2", "seed=2"});
   EXPECT_NE(strip_timing(run_scenario(s2))["results"].dump(), a["results"].dump());
 }
 
 TEST(ToolsSim, UnilateralBeatsTheDelayAndWritesCsv) {
-  const Scenario s = load_scenario(scen("unilateral_position.toml"), {"scenario.duration_s=10"});
+  const Scenario s = load_scenario(scenario_file("unilateral_position.toml"), {"scenario.duration_s=10"});
   RunOutputs out;
   out.csv = ::testing::TempDir() + "uni.csv";
   const auto j = run_scenario(s, out);

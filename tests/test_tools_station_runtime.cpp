@@ -18,6 +18,7 @@
 #include "simulate/system.hpp"
 #include "process/station_log_rows.hpp"
 #include "process/station_runtime.hpp"
+#include "lcm_encode.hpp"
 
 using namespace phaselead;
 using namespace phaselead::tools;
@@ -31,12 +32,7 @@ BilateralSimConfig scenario_system(const char* file, const char* extra = nullptr
   return simulate::bilateral_system(load_scenario(std::string(PHASELEAD_SOURCE_DIR) + "/scenarios/" + file, ov));
 }
 
-template <class L>
-std::vector<std::uint8_t> encode(const L& m) {
-  std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(b.data(), 0, static_cast<int>(b.size()));
-  return b;
-}
+using phaselead::testing::encode;
 
 void run_loop_without_allocation(const char* file, const char* extra = nullptr) {
   const BilateralSimConfig cfg = scenario_system(file, extra);
