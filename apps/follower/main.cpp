@@ -6,6 +6,8 @@
 // 5 link lost (the peer's data stopped for longer than --link-timeout), 6 a log could not be
 // written, 7 no data received, 8 stale beyond --max-stale-fraction,
 // 9 security alarm (forged / unauthenticated / replayed / unbound messages were rejected).
+#include <CLI/CLI.hpp>
+
 #include "process/station.hpp"
 
 int main(int argc, char** argv) {

@@ -6,7 +6,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -15,6 +14,10 @@
 #include "phaselead/rt/loop_statistics.hpp"
 #include "phaselead/rt/realtime_policy.hpp"
 #include "transport/lcm_comm.hpp"
+
+namespace CLI {
+class App;  // <CLI/CLI.hpp>: only the files that build or parse a command line include it
+}  // namespace CLI
 
 namespace phaselead::tools {
 

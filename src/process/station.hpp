@@ -3,9 +3,12 @@
 // thread, session handshake, the 1 kHz real-time thread, safety, logs and statistics.
 #include <string>
 
-#include "phaselead/testbed/bilateral_sim.hpp"
 #include "process/distributed_options.hpp"
 #include "transport/message_validation.hpp"
+
+namespace phaselead {
+struct BilateralSimConfig;  // phaselead/testbed/bilateral_sim.hpp
+}  // namespace phaselead
 
 namespace phaselead::tools {
 
