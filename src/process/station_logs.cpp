@@ -2,12 +2,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "io/atomic_write.hpp"
+#include "io/csv.hpp"
+#include "io/input_file.hpp"
 #include "io/log_csv.hpp"
+#include "transport/station_log_messages.hpp"
 
 namespace phaselead::tools {
 
@@ -56,6 +60,16 @@ std::string describe_stale_episode(const nlohmann::json& e) {
   if (e["fresh_again_at_s"].is_null()) return out + ", never fresh again";
   const double fresh = e["fresh_again_at_s"].get<double>();
   return out + fmt::format(", fresh again at {:.3f} s ({:.2f} s stale)", fresh, fresh - at);
+}
+
+std::string publish_log_file(LcmComm& comm, bool leader, const std::string& path, std::int64_t config_hash,
+                             std::int64_t instance_id) {
+  const std::uintmax_t bytes = std::filesystem::file_size(path);
+  if (bytes > kMaxCsvBytes)
+    return fmt::format("{} not published on LCM: {} bytes, more than the {} MiB the tools read back", path, bytes,
+                       kMaxCsvBytes >> 20);
+  publish_station_log(comm, leader, read_csv(path), config_hash, instance_id);
+  return "";
 }
 
 }  // namespace phaselead::tools

@@ -19,5 +19,10 @@ nlohmann::json stale_episodes(const std::vector<LeaderLogRow>& rows, std::int64_
 /// One episode of stale_episodes() in words: when the input went stale, when the force reached
 /// zero, when data was fresh again and how long that took.
 std::string describe_stale_episode(const nlohmann::json& episode);
+/// Publishes a station's CSV log on LCM (transport/station_log_messages.hpp, for lcm-logger
+/// recordings) when the tools can read it back (at most kMaxCsvBytes: a longer session's log,
+/// about 0.9 GB per hour for the leader, stays in the file). Returns "" when published, else why not.
+std::string publish_log_file(LcmComm& comm, bool leader, const std::string& path, std::int64_t config_hash,
+                             std::int64_t instance_id);
 
 }  // namespace phaselead::tools

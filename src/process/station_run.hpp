@@ -17,7 +17,6 @@
 #include <nlohmann/json.hpp>
 
 #include "io/csv.hpp"
-#include "io/input_file.hpp"
 #include "io/json_file.hpp"
 #include "io/log_csv.hpp"
 #include "io/stop_signals.hpp"
@@ -131,8 +130,7 @@ class StationRun {
     try {
       rt_ = std::make_unique<Runtime>(cfg_, session_->instance_id());
       rt_->allocate_log();
-      // Lock what is allocated now, before the handshake: the RT thread's own mlockall at tick 0
-      // then finds it resident (its outcome is the one reported).
+      // Locked before the handshake, so the RT thread's own mlockall at tick 0 finds it resident.
       if (rtp_.policy != RealtimePolicy::off && rtp_.lock_memory) (void)lock_all_memory();
       if (!Role::kOwnsSession && !tsp.clocks_synchronised) rt_->set_clock(&sync_->clock());
       rt_->connect(*comm_, hash_, validation_for(cfg_, hash_), &session_->bound_instance(Role::kPeerRole));
@@ -316,14 +314,9 @@ class StationRun {
       Role::add_statistics(j, *rt_, cfg_, opt_);
       const std::string log_path = (dir / Role::kLogFile).string();
       Role::write_log(log_path, *rt_);
-      // Published for lcm-logger recordings up to the CSV size the tools read back (a longer
-      // session's log is in the file only: about 0.9 GB per hour for the leader).
-      if (std::filesystem::file_size(log_path) <= kMaxCsvBytes)
-        publish_station_log(*comm_, Role::kSessionRole == Session::Msg::ROLE_LEADER, read_csv(log_path), hash_,
-                            session_->instance_id());
-      else
-        say(fmt::format("{} not published on LCM: {} bytes, more than the {} MiB the tools read back", log_path,
-                        std::filesystem::file_size(log_path), kMaxCsvBytes >> 20));
+      const std::string skipped = publish_log_file(*comm_, Role::kSessionRole == Session::Msg::ROLE_LEADER, log_path,
+                                                   hash_, session_->instance_id());
+      if (!skipped.empty()) say(skipped);
     } catch (const std::exception& e) {
       out.write_error = e.what();
     }
