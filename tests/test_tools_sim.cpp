@@ -217,13 +217,13 @@ TEST(ToolsSim, DelayTraceFileLoadsIntoTheModel) {
 // The paper's periodic task: one target, one switching frequency (operator.switch_hz sets both
 // bounds), swept by --sweep operator.switch_hz=...; the bounds and switch_hz exclude each other.
 TEST(ToolsSim, PeriodicTaskHasOneTargetAndOneFrequency) {
-  const Scenario s = load_scenario(scen("task_periodic_one_port.toml"));
+  const Scenario s = load_scenario(scenario_file("task_periodic_one_port.toml"));
   EXPECT_EQ(s.compensator.predictor, CompensatorPredictor::model);
   EXPECT_DOUBLE_EQ(s.op.intention.target_min, 0.27);
   EXPECT_DOUBLE_EQ(s.op.intention.target_max, 0.27);
   EXPECT_DOUBLE_EQ(s.op.intention.switch_hz_min, 0.5);
   EXPECT_DOUBLE_EQ(s.op.intention.switch_hz_max, 0.5);
-  const Scenario one_hz = load_scenario(scen("task_periodic_one_port.toml"), {"operator.switch_hz=1"});
+  const Scenario one_hz = load_scenario(scenario_file("task_periodic_one_port.toml"), {"operator.switch_hz=1"});
   EXPECT_DOUBLE_EQ(one_hz.op.intention.switch_hz_min, 1.0);
   EXPECT_DOUBLE_EQ(one_hz.op.intention.switch_hz_max, 1.0);
   // the intention is periodic: home and the target alternate every 1/f s
@@ -231,8 +231,8 @@ TEST(ToolsSim, PeriodicTaskHasOneTargetAndOneFrequency) {
   EXPECT_NEAR(r.at(1.0).position, 0.27, 1e-12);
   EXPECT_NEAR(r.at(2.0).position, 0.0, 1e-12);
   EXPECT_NEAR(r.at(5.0).position, 0.27, 1e-12);
-  EXPECT_THROW_MESSAGE(load_scenario(scen("task_periodic_one_port.toml"), {"operator.switch_hz_max=2"}), ToolError,
+  EXPECT_THROW_MESSAGE(load_scenario(scenario_file("task_periodic_one_port.toml"), {"operator.switch_hz_max=2"}), ToolError,
                        "switch_hz sets switch_hz_min and switch_hz_max");
-  EXPECT_THROW_MESSAGE(load_scenario(scen("task_periodic_one_port.toml"), {"operator.switch_hz=0"}), ToolError,
+  EXPECT_THROW_MESSAGE(load_scenario(scenario_file("task_periodic_one_port.toml"), {"operator.switch_hz=0"}), ToolError,
                        "switch_hz = 0 is out of range");
 }
