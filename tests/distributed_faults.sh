@@ -90,36 +90,13 @@ follower_killed)
     wait $LE; RL=$?; wait $F2; RF=$?; wait $SH
     echo "exit codes: leader $RL restarted follower $RF"
     [ $RL = 0 ] && [ $RF = 0 ]' _ "$B" "$SCEN" "$OUT" --duration 9 --seed 3 || fail "leader or restarted follower failed"
-  /usr/bin/python3 - "$OUT" <<'PY' || fail "safe-state checks"
-import csv, json, sys
-d = sys.argv[1]
-j = json.load(open(f"{d}/leader_stats.json"))
-eps = [e for e in j["stale_episodes"] if e["stale_at_s"] > 1.0]  # not a start-up one (a loaded machine)
-print("stale episodes:", j["stale_episodes"])
-assert len(eps) >= 1, "the leader never noticed the dead follower"
-e = eps[0]
-assert e["zero_force_at_s"] is not None, "the leader never reached zero reflected force"
-rows = list(csv.DictReader(open(f"{d}/leader.csv")))
-t_stale = e["stale_at_s"]
-# the newest follower sample when the input went stale: t - measured delay of the tick before
-prev = [r for r in rows if float(r["t"]) < t_stale][-1]
-last_sample = float(prev["t"]) - float(prev["delay_f2l"])
-sf = j["safety"]
-allowed = sf["expected_delay_s"] + sf["stale_timeout_s"] + sf["ramp_s"] + 0.005  # + 5 ms
-took = e["zero_force_at_s"] - last_sample
-print(f"last follower sample at {last_sample:.3f} s, stale at {t_stale:.3f} s, zero force at {e['zero_force_at_s']:.3f} s: {took*1e3:.0f} ms (allowed {allowed*1e3:.0f} ms)")
-assert took <= allowed, "safe state too late"
-# compare tick indices, not printed times (t is logged with 3 decimals)
-z = round(e["zero_force_at_s"] * 1000)
-f = round(e["fresh_again_at_s"] * 1000) if e["fresh_again_at_s"] is not None else 1 << 60
-on = [r for r in rows if z <= int(r["tick"]) < f]
-assert all(float(r["stale_gain"]) == 0.0 for r in on), "reflected force not held at zero while stale"
-assert e["fresh_again_at_s"] is not None, "the restarted follower was not resynchronised"
-f2 = json.load(open(f"{d}/f2/follower_stats.json"))
-print(f"restarted follower joined at tick {f2['first_tick']}; leader fresh again at {e['fresh_again_at_s']:.3f} s")
+  restart_checks  # the safe state in time, held, and fresh data within 1 s of the restart
+  /usr/bin/python3 - "$OUT" <<'PY' || fail "the restarted follower did not re-join"
+import json, sys
+f2 = json.load(open(f"{sys.argv[1]}/f2/follower_stats.json"))
+print(f"restarted follower joined the running session at tick {f2['first_tick']}")
 assert f2["first_tick"] > 0
 PY
-  restart_checks
   ;;
 netshim_killed)
   # Kill -9 the netshim at ~4 s and start a new one 1.5 s later: the leader ramps to zero within
