@@ -68,6 +68,11 @@ std::pair<double, double> pressing(double t) {  // 1 Hz, 0.23 .. 0.27 m: always 
 
 V1 v1(double x) { return V1(x); }
 
+
+// Feeds the identifier the follower's reported (position, velocity, force) of every message.
+void identify_from_messages(EnvironmentIdentifier<double, 1>& id, const std::vector<FollowerForce>& sent) {
+  for (const auto& m : sent) id.add(v1(m.position[0]), v1(m.velocity[0]), v1(m.force[0]));
+}
 }  // namespace
 
 TEST(EnvironmentIdentifier, RecoversTheWallFromNoiselessSamples) {
@@ -89,7 +94,7 @@ TEST(EnvironmentIdentifier, RecoversTheWallFromTheSimulatedFollowersNoisySamples
   const WallParams w{0.22, 400.0, 5.0};
   const auto tr = run_follower(w, w, 1e9, 4.0, pressing);
   EnvironmentIdentifier<double, 1> id;
-  for (const auto& m : tr.sent) id.add(v1(m.position[0]), v1(m.velocity[0]), v1(m.force[0]));
+  identify_from_messages(id, tr.sent);
   ASSERT_TRUE(id.has_model());
   EXPECT_NEAR(id.estimate(0).stiffness, 400.0, 20.0);
   EXPECT_NEAR(id.estimate(0).damping, 5.0, 2.0);
@@ -130,7 +135,7 @@ TEST(EnvironmentIdentifier, FreeSpaceHasNoModelAndPredictsZero) {
     return std::pair{0.10 + 0.08 * std::sin(2 * M_PI * 0.8 * t), 0.08 * 2 * M_PI * 0.8 * std::cos(2 * M_PI * 0.8 * t)};
   });
   EnvironmentIdentifier<double, 1> id;
-  for (const auto& m : tr.sent) id.add(v1(m.position[0]), v1(m.velocity[0]), v1(m.force[0]));
+  identify_from_messages(id, tr.sent);
   EXPECT_FALSE(id.has_model());
   EXPECT_EQ(id.force(v1(0.30), v1(0.5))[0], 0.0);
   EXPECT_EQ(id.contact_samples(0), 0.0);
@@ -142,11 +147,11 @@ TEST(EnvironmentIdentifier, ANoisierSensorRaisesTheContactThreshold) {
   const WallParams w{0.22, 400.0, 5.0};
   const auto free = run_follower(w, w, 1e9, 3.0, [](double t) { return std::pair{0.15 + 0.03 * std::sin(5.0 * t), 0.15 * std::cos(5.0 * t)}; }, 0.5);
   EnvironmentIdentifier<double, 1> id;
-  for (const auto& m : free.sent) id.add(v1(m.position[0]), v1(m.velocity[0]), v1(m.force[0]));
+  identify_from_messages(id, free.sent);
   EXPECT_FALSE(id.has_model());
   EXPECT_NEAR(id.contact_threshold(0), 3.0, 0.5);
   const auto press = run_follower(w, w, 1e9, 4.0, pressing, 0.5);
-  for (const auto& m : press.sent) id.add(v1(m.position[0]), v1(m.velocity[0]), v1(m.force[0]));
+  identify_from_messages(id, press.sent);
   ASSERT_TRUE(id.has_model());
   EXPECT_NEAR(id.estimate(0).stiffness, 400.0, 40.0);
   EXPECT_NEAR(id.estimate(0).position, 0.22, 2e-3);
@@ -156,7 +161,7 @@ TEST(EnvironmentIdentifier, NeverPredictsAPull) {
   const WallParams w{0.22, 400.0, 5.0};
   const auto tr = run_follower(w, w, 1e9, 3.0, pressing);
   EnvironmentIdentifier<double, 1> id;
-  for (const auto& m : tr.sent) id.add(v1(m.position[0]), v1(m.velocity[0]), v1(m.force[0]));
+  identify_from_messages(id, tr.sent);
   ASSERT_TRUE(id.has_model());
   for (double x = 0.0; x <= 0.4; x += 0.005)
     for (double v = -3.0; v <= 3.0; v += 0.05) ASSERT_GE(id.force(v1(x), v1(v))[0], 0.0) << x << " " << v;
