@@ -7,6 +7,32 @@
 # CASE: never_joins | link_lost | follower_killed | netshim_killed | network_outage | no_shim | hash_mismatch
 source "$(dirname "$(readlink -f "$0")")/distributed_common.sh"
 
+# kill_and_restart WHO ARGS...: netshim, follower and leader (ARGS for each) in one private
+# namespace; WHO (follower | netshim) is killed -9 at 4 s and a new one started 1.5 s later. The
+# first WHO logs into $OUT/f1 or $OUT/n1, the new one into f2 or n2 (stdout WHO.log, WHO2.log);
+# $OUT/kill_restart gets the wall times of the kill and the restart, $OUT/exit_codes the exit
+# codes of the leader, the follower and the netshim (the restarted one's for WHO).
+kill_and_restart() {
+  local who=$1
+  shift
+  in_netns bash -c '
+    B=$1; S=$2; D=$3; W=$4; shift 4
+    ND=$D; FD=$D
+    case $W in netshim) ND=$D/n1 ;; follower) FD=$D/f1 ;; esac
+    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$ND" > "$D/netshim.log" 2>&1 & SH=$!
+    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$FD" > "$D/follower.log" 2>&1 & FO=$!
+    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
+    if [ "$W" = netshim ]; then V=$SH; else V=$FO; fi
+    sleep 4.0; kill -9 $V; t0=$(date +%s.%N); wait $V 2>/dev/null
+    sleep 1.5
+    "$B/$W/phaselead-$W" "$S" "$@" --log-dir "$D/${W:0:1}2" > "$D/${W}2.log" 2>&1 & R=$!
+    echo "$t0 $(date +%s.%N)" > "$D/kill_restart"
+    if [ "$W" = netshim ]; then SH=$R; else FO=$R; fi
+    wait $LE; RL=$?; wait $FO; RF=$?; wait $SH; RS=$?
+    echo "$RL $RF $RS" > "$D/exit_codes"
+    echo "exit codes: leader $RL follower $RF netshim $RS (the $W restarted)"' _ "$B" "$SCEN" "$OUT" "$who" "$@"
+}
+
 case "$CASE" in
 never_joins)
   # A peer that never joins: each side alone must give up within its wait timeout, exit 3 and
@@ -74,22 +100,12 @@ PY
     || fail "stations without any data did not stop with exit 7 and their reason"
   ;;
 follower_killed)
-  # Kill -9 the follower at ~3 s: the leader must reach its zero-force safe state within
+  # Kill -9 the follower at ~4 s: the leader must reach its zero-force safe state within
   # expected delay + stale timeout + ramp of the last follower sample, say so, finish its run
   # and exit 0. A new follower then re-joins the session (resynchronisation) and the leader
   # leaves the safe state.
-  in_netns bash -c '
-    B=$1; S=$2; D=$3; shift 3
-    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D" > "$D/netshim.log" 2>&1 & SH=$!
-    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D/f1" > "$D/follower.log" 2>&1 & FO=$!
-    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
-    sleep 4.0; kill -9 $FO; t0=$(date +%s.%N); wait $FO 2>/dev/null
-    sleep 1.5
-    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D/f2" > "$D/follower2.log" 2>&1 & F2=$!
-    echo "$t0 $(date +%s.%N)" > "$D/kill_restart"
-    wait $LE; RL=$?; wait $F2; RF=$?; wait $SH
-    echo "exit codes: leader $RL restarted follower $RF"
-    [ $RL = 0 ] && [ $RF = 0 ]' _ "$B" "$SCEN" "$OUT" --duration 9 --seed 3 || fail "leader or restarted follower failed"
+  kill_and_restart follower --duration 9 --seed 3
+  read -r RL RF RS < "$OUT/exit_codes" && [ "$RL" = 0 ] && [ "$RF" = 0 ] || fail "leader or restarted follower failed"
   restart_checks  # the safe state in time, held, and fresh data within 1 s of the restart
   /usr/bin/python3 - "$OUT" <<'PY' || fail "the restarted follower did not re-join"
 import json, sys
@@ -102,18 +118,9 @@ netshim_killed)
   # Kill -9 the netshim at ~4 s and start a new one 1.5 s later: the leader ramps to zero within
   # its stale limit and holds it, and authenticated data flows again within 1 s of the restart
   # with no manual step (the new shim re-joins the session and re-estimates its clock).
-  in_netns bash -c '
-    B=$1; S=$2; D=$3; shift 3
-    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D/n1" > "$D/netshim.log" 2>&1 & SH=$!
-    "$B/follower/phaselead-follower" "$S" "$@" --log-dir "$D" > "$D/follower.log" 2>&1 & FO=$!
-    "$B/leader/phaselead-leader" "$S" "$@" --log-dir "$D" > "$D/leader.log" 2>&1 & LE=$!
-    sleep 4.0; kill -9 $SH; t0=$(date +%s.%N); wait $SH 2>/dev/null
-    sleep 1.5
-    "$B/netshim/phaselead-netshim" "$S" "$@" --log-dir "$D/n2" > "$D/netshim2.log" 2>&1 & S2=$!
-    echo "$t0 $(date +%s.%N)" > "$D/kill_restart"
-    wait $LE; RL=$?; wait $FO; RF=$?; wait $S2; RS=$?
-    echo "exit codes: leader $RL follower $RF restarted netshim $RS"
-    [ $RL = 0 ] && [ $RF = 0 ] && [ $RS = 0 ]' _ "$B" "$SCEN" "$OUT" --duration 9 --seed 3 || fail "a process failed around the netshim restart"
+  kill_and_restart netshim --duration 9 --seed 3
+  read -r RL RF RS < "$OUT/exit_codes" && [ "$RL" = 0 ] && [ "$RF" = 0 ] && [ "$RS" = 0 ] \
+    || fail "a process failed around the netshim restart"
   restart_checks
   ;;
 network_outage)
