@@ -10,6 +10,7 @@
 // same address at a fixed port offset (the table below). Channels not in the table (session,
 // time transfer, link status, station logs) stay on the base port, which every process consumes.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -42,6 +43,17 @@ inline constexpr std::int64_t kRecvBufBytes = 2 * 1024 * 1024;
 
 /// The direction of `channel` (full name, `prefix` + base name). No allocation (publish paths).
 LcmDirection direction_of(std::string_view prefix, std::string_view channel) noexcept;
+
+/// What a udpm URL names: udpm://ADDRESS:PORT?recv_buf_size=BYTES&... (LCM's syntax).
+struct UdpmGroup {
+  std::string address{"239.255.76.67"};
+  int port{7667};
+  std::int64_t recv_buf_bytes{0};  ///< 0: the kernel's default
+};
+
+/// The group of a udpm:// URL; nullopt for other providers (memq://, file://). Throws
+/// std::invalid_argument for a udpm URL with a bad port or receive buffer size.
+std::optional<UdpmGroup> parse_udpm_url(const std::string& url);
 
 /// The URL of direction `d` for the base URL: udpm://ADDR:PORT?OPTS -> udpm://ADDR:(PORT+d)?OPTS,
 /// with recv_buf_size added unless given. Other providers (memq://, file://) and

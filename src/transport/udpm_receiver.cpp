@@ -5,51 +5,17 @@
 #include <netinet/in.h>
 #include <unistd.h>
 
-#include <charconv>
 #include <stdexcept>
 
 namespace phaselead::tools {
 
 namespace {
 
-template <class Int>
-bool parse_int(std::string_view s, Int& out) {
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc{} && end == s.data() + s.size();
-}
-
 [[noreturn]] void fail(const std::string& step) {
   throw std::runtime_error("udpm receive socket: " + step + " failed: " + std::strerror(errno));
 }
 
 }  // namespace
-
-std::optional<UdpmGroup> parse_udpm_url(const std::string& url) {
-  constexpr std::string_view kScheme = "udpm://";
-  if (url.compare(0, kScheme.size(), kScheme) != 0) return std::nullopt;
-  UdpmGroup g;
-  const std::string_view rest = std::string_view(url).substr(kScheme.size());
-  const std::size_t q = rest.find('?');
-  const std::string_view hostport = rest.substr(0, q);
-  const std::size_t colon = hostport.rfind(':');
-  if (const std::string_view a = hostport.substr(0, colon); !a.empty()) g.address = std::string(a);
-  if (colon != std::string_view::npos && (!parse_int(hostport.substr(colon + 1), g.port) || g.port < 1 || g.port > 65535))
-    throw std::invalid_argument("LCM URL '" + url + "': the port is not a number in 1..65535");
-  std::string_view opts = q == std::string_view::npos ? std::string_view{} : rest.substr(q + 1);
-  while (!opts.empty()) {
-    const std::size_t amp = opts.find('&');
-    const std::string_view kv = opts.substr(0, amp);
-    opts = amp == std::string_view::npos ? std::string_view{} : opts.substr(amp + 1);
-    constexpr std::string_view kBuf = "recv_buf_size=";
-    if (kv.substr(0, kBuf.size()) != kBuf) continue;  // ttl= and the rest concern the sender
-    if (!parse_int(kv.substr(kBuf.size()), g.recv_buf_bytes) || g.recv_buf_bytes < 1 || g.recv_buf_bytes > (1 << 30))
-      throw std::invalid_argument("LCM URL '" + url + "': recv_buf_size is not a byte count in 1..2^30");
-  }
-  in_addr a{};
-  if (inet_pton(AF_INET, g.address.c_str(), &a) != 1 || !IN_MULTICAST(ntohl(a.s_addr)))
-    throw std::invalid_argument("LCM URL '" + url + "': '" + g.address + "' is not an IPv4 multicast address");
-  return g;
-}
 
 DatagramBatch::DatagramBatch()
     : storage_(std::make_unique<unsigned char[]>(static_cast<std::size_t>(kBatch) * kMaxDatagram)) {

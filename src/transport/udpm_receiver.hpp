@@ -28,18 +28,9 @@
 #include <string>
 #include <string_view>
 
+#include "transport/channel_groups.hpp"
+
 namespace phaselead::tools {
-
-/// What a udpm URL names: udpm://ADDRESS:PORT?recv_buf_size=BYTES&... (LCM's syntax).
-struct UdpmGroup {
-  std::string address{"239.255.76.67"};
-  int port{7667};
-  std::int64_t recv_buf_bytes{0};  ///< 0: the kernel's default
-};
-
-/// The group of a udpm:// URL; nullopt for other providers (memq://, file://). Throws
-/// std::invalid_argument for a udpm URL with a bad port or receive buffer size.
-std::optional<UdpmGroup> parse_udpm_url(const std::string& url);
 
 /// Up to kBatch datagrams read by one recvmmsg(), into buffers preallocated at construction (a
 /// receive allocates nothing). Shared by the udpm receiver and the unicast bridge.
